@@ -1,0 +1,5 @@
+"""bds_model: the Xing & Dong nonlinear longitudinal vibration model of a V-belt drive."""
+
+from .scenario import Scenario
+
+__all__ = ["Scenario"]
