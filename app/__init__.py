@@ -1,0 +1,1 @@
+"""bds-energy service: REST API, job coordinator, dashboard pages and CLI."""
