@@ -1,0 +1,368 @@
+"""Equations of motion (Eq. 1 corrected, Eq. 13) as a numba-compiled right-hand side and RK4.
+
+State y (all SI): δ belt stretch [m], θ2 driven pulley angle [rad], ω1, ω2 pulley speeds [rad/s],
+u elastic stretch of the gross-slip element [m], then quadrature states that integrate powers
+alongside the motion so the energy bookkeeping has the integrator's own accuracy:
+E_motor ∫M_ed ω1, E_load ∫M_bf ω2, E_creep ∫P_s, E_slip, E_damp, E_brg, E_elastic ∫f(u) u̇,
+E_in ∫P_in (paper definition), I_eta ∫P_s/P_in dt, E_fric ∫(Q1f ω1 + Q2f ω2), E_in_ext [J or s].
+
+Parameters travel as one float64 vector ``p`` (indices below) plus Fourier coefficient arrays for
+the crank-angle load and the driven-side inertia, so the same compiled code serves every scenario.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# ---- state indices -------------------------------------------------------------------------
+I_DELTA, I_THETA2, I_OMEGA1, I_OMEGA2, I_U = 0, 1, 2, 3, 4
+I_E_MOTOR, I_E_LOAD, I_E_CREEP, I_E_SLIP, I_E_DAMP, I_E_BRG = 5, 6, 7, 8, 9, 10
+I_E_ELASTIC, I_E_IN, I_ETA_INT, I_E_FRIC, I_E_IN_EXT = 11, 12, 13, 14, 15
+N_STATE = 16
+N_MECH = 5  # δ, θ2, ω1, ω2, u
+
+# ---- parameter vector indices --------------------------------------------------------------
+(
+    P_R1,
+    P_R2,
+    P_EA,
+    P_Z,
+    P_F0,
+    P_MU,
+    P_GAMMA,
+    P_SPAN,
+    P_PHI1,
+    P_PHI2,
+    P_OMEGA0,
+    P_SLIP_W,
+    P_M_MAX,
+    P_J_ES,
+    P_I_BOX,
+    P_ETA_BOX,
+    P_M0,
+    P_M1,
+    P_M2,
+    P_OMEGA_F,
+    P_PHASE0,
+    P_LOAD_KIND,
+    P_LOAD_MEAN,
+    P_THETA_C0,
+    P_J_MEAN,
+    P_J_KAPPA,
+    P_J_X0,
+    P_FRICTION_TERMS,
+    P_GROSS_SLIP,
+    P_BEARINGS,
+    P_MU_B,
+    P_D_B1,
+    P_D_B2,
+    P_FE_MAX,
+    P_U_MAX,
+    P_OMEGA_ARM,
+) = range(36)
+N_PARAM = 36
+
+LOAD_SYNTHETIC, LOAD_CRANK = 0.0, 1.0
+
+# ---- diagnostic columns recorded beside the state ------------------------------------------
+(
+    D_ALPHA,
+    D_K1,
+    D_K2,
+    D_FE,
+    D_F1,
+    D_F2,
+    D_M_ED,
+    D_M_BF,
+    D_J_BS,
+    D_P_S,
+    D_P_SLIP,
+    D_P_DAMP,
+    D_P_BRG,
+    D_P_L,
+    D_CAPPED,
+    D_SLIDING,
+) = range(16)
+N_DIAG = 16
+
+# ---- kernel status codes -------------------------------------------------------------------
+STATUS_OK, STATUS_NONFINITE, STATUS_SLIDING_FAILURE = 0, 1, 2
+
+
+@njit(cache=True, fastmath=False)
+def slip_angle_kernel(abs_s, F0, EA, span, R1, R2, mu, phi1, guess):
+    """Monotone Newton for α (see :func:`bds_model.belt.slip_angle`); returns (α, capped)."""
+    if abs_s == 0.0:
+        return 0.0, False
+    g_cap = 2.0 * F0 * math.tanh(mu * phi1 / 2.0) - EA * abs_s * (
+        1.0 / (span + phi1 * R2) + 1.0 / (span + phi1 * R1)
+    )
+    if g_cap < 0.0:
+        return phi1, True
+    alpha = min(max(guess, 0.0), phi1)
+    for _ in range(60):
+        th = math.tanh(mu * alpha / 2.0)
+        a2 = 1.0 / (span + alpha * R2)
+        a1 = 1.0 / (span + alpha * R1)
+        g = 2.0 * F0 * th - EA * abs_s * (a2 + a1)
+        dg = F0 * mu * (1.0 - th * th) + EA * abs_s * (R2 * a2 * a2 + R1 * a1 * a1)
+        step = g / dg
+        new = alpha - step
+        if new < 0.0:
+            new = 0.0
+        elif new > phi1:
+            new = phi1
+        if abs(new - alpha) <= 1e-14 * (1.0 + alpha):
+            return new, False
+        alpha = new
+    return alpha, False
+
+
+@njit(cache=True)
+def _series(x, mean, cos_c, sin_c):
+    """Fourier series value and derivative at x."""
+    value = mean
+    slope = 0.0
+    for k in range(cos_c.size):
+        kk = k + 1.0
+        c = math.cos(kk * x)
+        s = math.sin(kk * x)
+        value += cos_c[k] * c + sin_c[k] * s
+        slope += kk * (sin_c[k] * c - cos_c[k] * s)
+    return value, slope
+
+
+@njit(cache=True)
+def _sign(x):
+    if x > 0.0:
+        return 1.0
+    if x < 0.0:
+        return -1.0
+    return 0.0
+
+
+@njit(cache=True)
+def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag):
+    """Right-hand side dy/dt at (t, y); fills ``dy`` and the diagnostics ``diag``.
+
+    Notes
+    -----
+    MODEL.md §7: δ̇ = R1ω1 − R2ω2, θ̇2 = ω2,
+    J_es ω̇1 = M_ed(ω1) − R1 Fe + Q1f − M_brg,1,
+    J_bs ω̇2 = R2 Fe − M_bf + Q2f − ½ J_bs' ω2² − M_brg,2 (Eq. 1 with the C1' sign corrected).
+    Gross slip (§5.3): the stretch u sticks (u̇ = δ̇) until |Fe| reaches Fe_max with u moving
+    outwards, then slides (u̇ = 0) and the slip power is |Fe| |δ̇ − u̇|.
+    """
+    R1 = p[P_R1]
+    R2 = p[P_R2]
+    EA = p[P_EA]
+    z = p[P_Z]
+    F0 = p[P_F0]
+    span = p[P_SPAN]
+    omega1 = y[I_OMEGA1]
+    omega2 = y[I_OMEGA2]
+    u = y[I_U]
+    ddelta = R1 * omega1 - R2 * omega2
+
+    sliding = False
+    du = ddelta
+    if p[P_GROSS_SLIP] > 0.0 and abs(u) >= p[P_U_MAX] * (1.0 - 1e-12) and u * ddelta > 0.0:
+        sliding = True
+        du = 0.0
+    s = u + p[P_GAMMA] * du
+    alpha, capped = slip_angle_kernel(
+        abs(s), F0, EA, span, R1, R2, p[P_MU], p[P_PHI1], alpha_guess[0]
+    )
+    alpha_guess[0] = alpha
+    K1 = z * EA / (span + alpha * R2)
+    K2 = z * EA / (span + alpha * R1)
+    k_total = K1 + K2
+    Fe = k_total * s
+    fe_max = p[P_FE_MAX]
+    if p[P_GROSS_SLIP] > 0.0 and abs(Fe) > fe_max:
+        Fe = _sign(Fe) * fe_max
+    F1 = z * F0 + Fe * K1 / k_total
+    F2 = z * F0 - Fe * K2 / k_total
+
+    # elastic part of the force: f(u) with the stiffness at stretch u (no damping)
+    if p[P_GAMMA] == 0.0 or du == 0.0:
+        f_elastic = Fe
+    else:
+        alpha_u, _ = slip_angle_kernel(abs(u), F0, EA, span, R1, R2, p[P_MU], p[P_PHI1], alpha)
+        f_elastic = z * EA * (1.0 / (span + alpha_u * R2) + 1.0 / (span + alpha_u * R1)) * u
+        if p[P_GROSS_SLIP] > 0.0 and abs(f_elastic) > fe_max:
+            f_elastic = _sign(f_elastic) * fe_max
+
+    # motor (Eq. 14, Kloss)
+    d = p[P_OMEGA0] - omega1
+    w = p[P_SLIP_W]
+    M_ed = 2.0 * p[P_M_MAX] * w * d / (w * w + d * d)
+
+    # load at the crank (Eq. 22 or Eq. 15) and through the gearbox
+    if p[P_LOAD_KIND] == LOAD_SYNTHETIC:
+        ph = p[P_PHASE0] + p[P_OMEGA_F] * t
+        M_LT = p[P_M0] + p[P_M1] * math.sin(ph) + p[P_M2] * (1.0 - math.cos(2.0 * ph))
+    else:
+        theta_c = y[I_THETA2] / p[P_I_BOX] + p[P_THETA_C0]
+        M_LT, _ = _series(theta_c, p[P_LOAD_MEAN], load_cos, load_sin)
+    if M_LT > 0.0:
+        M_bf = M_LT / (p[P_I_BOX] * p[P_ETA_BOX])
+    else:
+        M_bf = M_LT * p[P_ETA_BOX] / p[P_I_BOX]
+
+    # driven-side inertia J_bs(θ2) and its derivative
+    J, dJdx = _series(p[P_J_KAPPA] * y[I_THETA2] + p[P_J_X0], p[P_J_MEAN], j_cos, j_sin)
+    dJ = dJdx * p[P_J_KAPPA]
+
+    # Eq. 13 friction terms (paper fidelity only)
+    Q1f = 0.0
+    Q2f = 0.0
+    if p[P_FRICTION_TERMS] > 0.0:
+        mu = p[P_MU]
+        q = F1 * (math.exp(-mu * alpha) - 1.0) / (alpha * R1 + span) + F2 * (
+            math.exp(mu * alpha) - 1.0
+        ) / (alpha * R2 + span)
+        Q1f = R1 * q
+        Q2f = -R2 * q
+
+    # bearing torques (extended): M = μ_b F_shaft d_b/2, opposing rotation
+    M_brg1 = 0.0
+    M_brg2 = 0.0
+    if p[P_BEARINGS] > 0.0:
+        shaft1 = math.sqrt(max(F1 * F1 + F2 * F2 - 2.0 * F1 * F2 * math.cos(p[P_PHI1]), 0.0))
+        shaft2 = math.sqrt(max(F1 * F1 + F2 * F2 - 2.0 * F1 * F2 * math.cos(p[P_PHI2]), 0.0))
+        M_brg1 = p[P_MU_B] * shaft1 * p[P_D_B1] / 2.0 * _sign(omega1)
+        M_brg2 = p[P_MU_B] * shaft2 * p[P_D_B2] / 2.0 * _sign(omega2)
+
+    dy[I_DELTA] = ddelta
+    dy[I_THETA2] = omega2
+    dy[I_OMEGA1] = (M_ed - R1 * Fe + Q1f - M_brg1) / p[P_J_ES]
+    dy[I_OMEGA2] = (R2 * Fe - M_bf + Q2f - 0.5 * dJ * omega2 * omega2 - M_brg2) / J
+    dy[I_U] = du
+
+    # powers (Eq. 20 and MODEL.md §8)
+    P_L = M_bf * omega2
+    P_s = Fe * Fe * (R1 * omega1 + R2 * omega2) / (2.0 * z * EA)
+    P_slip = Fe * (ddelta - du)
+    P_damp = (Fe - f_elastic) * du
+    P_brg = M_brg1 * omega1 + M_brg2 * omega2
+    if P_L > 0.0:
+        P_in = P_L + P_s
+        P_in_ext = P_L + P_s + P_slip + P_damp + P_brg
+    else:
+        P_in = -P_L
+        P_in_ext = -P_L
+    dy[I_E_MOTOR] = M_ed * omega1
+    dy[I_E_LOAD] = P_L
+    dy[I_E_CREEP] = P_s
+    dy[I_E_SLIP] = P_slip
+    dy[I_E_DAMP] = P_damp
+    dy[I_E_BRG] = P_brg
+    dy[I_E_ELASTIC] = f_elastic * du
+    dy[I_E_IN] = P_in
+    dy[I_ETA_INT] = P_s / P_in if P_in > 0.0 else 0.0
+    dy[I_E_FRIC] = Q1f * omega1 + Q2f * omega2
+    dy[I_E_IN_EXT] = P_in_ext
+
+    diag[D_ALPHA] = alpha
+    diag[D_K1] = K1
+    diag[D_K2] = K2
+    diag[D_FE] = Fe
+    diag[D_F1] = F1
+    diag[D_F2] = F2
+    diag[D_M_ED] = M_ed
+    diag[D_M_BF] = M_bf
+    diag[D_J_BS] = J
+    diag[D_P_S] = P_s
+    diag[D_P_SLIP] = P_slip
+    diag[D_P_DAMP] = P_damp
+    diag[D_P_BRG] = P_brg
+    diag[D_P_L] = P_L
+    diag[D_CAPPED] = 1.0 if capped else 0.0
+    diag[D_SLIDING] = 1.0 if sliding else 0.0
+
+
+@njit(cache=True)
+def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_cos, load_sin, j_cos, j_sin, out, diag_out):
+    """Fixed-step classical RK4 from (t0, y0), recording every ``stride`` steps.
+
+    Parameters
+    ----------
+    y0 : ndarray (N_STATE,)
+        Initial state (SI).
+    t0, dt : float
+        Start time and step [s].
+    n_steps, stride : int
+        Number of steps; record interval in steps.
+    out : ndarray (n_steps // stride + 1, N_STATE)
+        Recorded states (row 0 = y0).
+    diag_out : ndarray (same rows, N_DIAG)
+        Recorded diagnostics.
+
+    Returns
+    -------
+    status, rows_written, steps_capped, steps_sliding, steps_done
+    """
+    y = y0.copy()
+    k1 = np.empty(N_STATE)
+    k2 = np.empty(N_STATE)
+    k3 = np.empty(N_STATE)
+    k4 = np.empty(N_STATE)
+    tmp = np.empty(N_STATE)
+    diag = np.empty(N_DIAG)
+    scratch = np.empty(N_DIAG)
+    guess = np.zeros(1)
+    armed = y[I_OMEGA2] > p[P_OMEGA_ARM]
+    u_max = p[P_U_MAX]
+    clamp = p[P_GROSS_SLIP] > 0.0
+    capped_steps = 0
+    sliding_steps = 0
+    rhs_kernel(t0, y, p, load_cos, load_sin, j_cos, j_sin, guess, k1, diag)
+    out[0, :] = y
+    diag_out[0, :] = diag
+    row = 1
+    h2 = 0.5 * dt
+    for step in range(n_steps):
+        t = t0 + step * dt
+        rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, guess, k1, diag)
+        if diag[D_CAPPED] > 0.0:
+            capped_steps += 1
+        if diag[D_SLIDING] > 0.0:
+            sliding_steps += 1
+        for i in range(N_STATE):
+            tmp[i] = y[i] + h2 * k1[i]
+        rhs_kernel(t + h2, tmp, p, load_cos, load_sin, j_cos, j_sin, guess, k2, scratch)
+        for i in range(N_STATE):
+            tmp[i] = y[i] + h2 * k2[i]
+        rhs_kernel(t + h2, tmp, p, load_cos, load_sin, j_cos, j_sin, guess, k3, scratch)
+        for i in range(N_STATE):
+            tmp[i] = y[i] + dt * k3[i]
+        rhs_kernel(t + dt, tmp, p, load_cos, load_sin, j_cos, j_sin, guess, k4, scratch)
+        finite = True
+        for i in range(N_STATE):
+            y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            if not math.isfinite(y[i]):
+                finite = False
+        if clamp:
+            if y[I_U] > u_max:
+                y[I_U] = u_max
+            elif y[I_U] < -u_max:
+                y[I_U] = -u_max
+        if not finite:
+            return STATUS_NONFINITE, row, capped_steps, sliding_steps, step + 1
+        failed = False
+        if y[I_OMEGA2] > p[P_OMEGA_ARM]:
+            armed = True
+        elif armed and y[I_OMEGA2] <= 0.0:
+            failed = True
+        if (step + 1) % stride == 0 or step + 1 == n_steps or failed:
+            rhs_kernel(t + dt, y, p, load_cos, load_sin, j_cos, j_sin, guess, tmp, scratch)
+            out[row, :] = y
+            diag_out[row, :] = scratch
+            row += 1
+        if failed:
+            return STATUS_SLIDING_FAILURE, row, capped_steps, sliding_steps, step + 1
+    return STATUS_OK, row, capped_steps, sliding_steps, n_steps

@@ -1,0 +1,526 @@
+"""Time integration of the belt drive: compiled RK4 (default) and scipy DOP853 (reference)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from . import dynamics as dyn
+from .belt import max_effective_tension, stretch_at_max_tension
+from .scenario import Scenario
+
+FIDELITIES = ("paper", "extended")
+INITIAL_STATES = ("operating_point", "zero")
+METHODS = ("rk4", "dop853")
+RK4_STABILITY = 2.5  # |λ dt| limit used for the belt mode (RK4's own is 2.78 on the imaginary axis)
+DEFAULT_MAX_SAMPLES = 20_000
+
+
+def _check_choice(name, value, allowed):
+    if value not in allowed:
+        raise ValueError(f"{name} = {value!r} is not one of {list(allowed)}")
+
+
+def parameter_vector(scenario: Scenario, fidelity: str, load_phase0: float = 0.0):
+    """Pack a scenario into the kernel's parameter vector and coefficient arrays.
+
+    Returns
+    -------
+    p : ndarray (N_PARAM,)
+    load_cos, load_sin, j_cos, j_sin : ndarray
+        Fourier coefficients of the crank load M_LT(θc) [N·m] and of J_bs [kg·m²].
+    """
+    _check_choice("fidelity", fidelity, FIDELITIES)
+    s = scenario
+    g = s.geometry
+    m = s.motor
+    extended = fidelity == "extended"
+    p = np.zeros(dyn.N_PARAM)
+    p[dyn.P_R1] = s.D1 / 2
+    p[dyn.P_R2] = s.D2 / 2
+    p[dyn.P_EA] = s.EA
+    p[dyn.P_Z] = s.z
+    p[dyn.P_F0] = s.F0
+    p[dyn.P_MU] = s.mu
+    p[dyn.P_GAMMA] = s.gamma
+    p[dyn.P_SPAN] = g.span
+    p[dyn.P_PHI1] = g.phi1
+    p[dyn.P_PHI2] = g.phi2
+    p[dyn.P_OMEGA0] = m.omega0
+    p[dyn.P_SLIP_W] = m.slip_max * m.omega0
+    p[dyn.P_M_MAX] = m.torque_max
+    p[dyn.P_J_ES] = s.J_es
+    p[dyn.P_I_BOX] = s.i_box
+    # `paper` mode has no gearbox loss (MODEL.md §4)
+    p[dyn.P_ETA_BOX] = s.eta_box if extended else 1.0
+    p[dyn.P_M0], p[dyn.P_M1], p[dyn.P_M2] = s.M0, s.M1, s.M2
+    p[dyn.P_OMEGA_F] = s.omega_f
+    p[dyn.P_PHASE0] = load_phase0
+    p[dyn.P_THETA_C0] = s.theta_c0
+    if s.crank_load is None:
+        p[dyn.P_LOAD_KIND] = dyn.LOAD_SYNTHETIC
+        load_cos, load_sin = np.zeros(0), np.zeros(0)
+    else:
+        p[dyn.P_LOAD_KIND] = dyn.LOAD_CRANK
+        p[dyn.P_LOAD_MEAN] = s.crank_load.torque.mean
+        load_cos, load_sin = s.crank_load.torque.arrays()
+    if s.crank_inertia is None:
+        p[dyn.P_J_MEAN] = s.J_b0
+        p[dyn.P_J_KAPPA] = s.k_J
+        p[dyn.P_J_X0] = s.phi_J
+        j_cos, j_sin = np.zeros(1), np.array([s.J_b1])
+    else:
+        p[dyn.P_J_MEAN] = s.crank_inertia.mean
+        p[dyn.P_J_KAPPA] = 1.0 / s.i_box
+        p[dyn.P_J_X0] = s.theta_c0
+        j_cos, j_sin = s.crank_inertia.arrays()
+    p[dyn.P_FRICTION_TERMS] = 0.0 if extended else 1.0
+    p[dyn.P_GROSS_SLIP] = 1.0 if extended else 0.0
+    p[dyn.P_BEARINGS] = 1.0 if extended else 0.0
+    p[dyn.P_MU_B], p[dyn.P_D_B1], p[dyn.P_D_B2] = s.mu_b, s.d_b1, s.d_b2
+    p[dyn.P_FE_MAX] = max_effective_tension(s.F0, s.z, s.mu, g.phi1)
+    p[dyn.P_U_MAX] = stretch_at_max_tension(
+        s.F0, s.EA, s.z, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1
+    )
+    p[dyn.P_OMEGA_ARM] = 0.2 * s.omega_ref
+    return p, load_cos, load_sin, j_cos, j_sin
+
+
+def belt_mode_frequency(scenario: Scenario, alpha: float = 0.0) -> float:
+    """Linearised belt-mode natural frequency ω_n [rad/s].
+
+    Notes
+    -----
+    ω_n² = (K1 + K2)(R1²/J_es + R2²/J_bs) with K at slip angle α (α = 0: stiffest) and the
+    smallest J_bs over the configuration (fastest mode).
+    """
+    s = scenario
+    g = s.geometry
+    R1, R2 = s.D1 / 2, s.D2 / 2
+    k_total = s.z * s.EA * (1 / (g.span + alpha * R2) + 1 / (g.span + alpha * R1))
+    if s.crank_inertia is None:
+        J_min = s.J_b0 - s.J_b1
+    else:
+        ci = s.crank_inertia
+        J_min = float(np.min(ci(np.linspace(0, 2 * np.pi, 721))))
+    return math.sqrt(k_total * (R1**2 / s.J_es + R2**2 / J_min))
+
+
+def default_time_step(scenario: Scenario) -> float:
+    """min(1 ms, T_f/80) [s]: at least 40 steps per period of the 2ω_f load harmonic."""
+    dt = 1e-3
+    if scenario.crank_load is None:
+        dt = min(dt, 2 * math.pi / scenario.omega_f / 80)
+    return dt
+
+
+def check_time_step(scenario: Scenario, dt: float) -> float:
+    """Reject a step that would make fixed-step RK4 unstable on the belt mode [s]."""
+    dt_max = RK4_STABILITY / belt_mode_frequency(scenario)
+    if not (math.isfinite(dt) and 0 < dt <= dt_max):
+        raise ValueError(
+            f"dt = {dt:g} s is outside the allowed range (0, {dt_max:.3g}] s: RK4 is unstable "
+            f"on the belt mode ω_n = {belt_mode_frequency(scenario):.1f} rad/s beyond it"
+        )
+    return dt
+
+
+def _elastic_force(scenario: Scenario, stretch: float) -> float:
+    """Quasi-static belt force f(s) = (K1 + K2)(α(s)) s [N]."""
+    from .belt import belt_state
+
+    g = scenario.geometry
+    st = belt_state(
+        stretch,
+        scenario.F0,
+        scenario.EA,
+        scenario.z,
+        g.span,
+        scenario.D1 / 2,
+        scenario.D2 / 2,
+        scenario.mu,
+        g.phi1,
+    )
+    return st.Fe
+
+
+def mean_driven_torque(scenario: Scenario, fidelity: str) -> float:
+    """Time- (or crank-angle-) average of the driven pulley torque M_bf [N·m]."""
+    eta = scenario.eta_box if fidelity == "extended" else 1.0
+    phase = np.linspace(0, 2 * np.pi, 2048, endpoint=False)
+    if scenario.crank_load is None:
+        from .load import synthetic_crank_torque
+
+        m_lt = synthetic_crank_torque(phase, scenario.M0, scenario.M1, scenario.M2)
+    else:
+        m_lt = scenario.crank_load.torque(phase)
+    from .load import driven_pulley_torque
+
+    return float(np.mean(driven_pulley_torque(m_lt, scenario.i_box, eta)))
+
+
+def operating_point(scenario: Scenario, fidelity: str = "paper") -> np.ndarray:
+    """Quasi-static state at the mean load (MODEL.md §7): the default initial state.
+
+    Solves M_ed(ω1) = R1 Fe, R2 Fe = mean M_bf on the stable branch of the Kloss curve, with
+    ω2 = ω1 R1/R2 and the belt stretch from Fe. Raises when the motor or the belt cannot carry
+    the mean load.
+    """
+    s = scenario
+    R1, R2 = s.D1 / 2, s.D2 / 2
+    Fe = mean_driven_torque(s, fidelity) / R2
+    m = s.motor
+    needed = R1 * Fe
+    if abs(needed) >= m.torque_max:
+        raise ValueError(
+            f"the mean load needs {needed:.1f} N·m at the motor, beyond its pull-out torque "
+            f"{m.torque_max:.1f} N·m (P_H = {s.P_H:g} W): the motor stalls"
+        )
+    w = m.slip_max * m.omega0
+
+    def torque_gap(omega1):
+        d = m.omega0 - omega1
+        return 2 * m.torque_max * w * d / (w * w + d * d) - needed
+
+    omega1 = brentq(torque_gap, m.omega0 - w, m.omega0 + w, xtol=1e-13)
+    g = s.geometry
+    fe_max = max_effective_tension(s.F0, s.z, s.mu, g.phi1)
+    if abs(Fe) >= fe_max:
+        raise ValueError(
+            f"the mean effective tension {abs(Fe):.1f} N exceeds what the belts can transmit, "
+            f"Fe_max = {fe_max:.1f} N at F0 = {s.F0:g} N per belt: raise the preload F0"
+        )
+    u_cap = stretch_at_max_tension(s.F0, s.EA, s.z, g.span, R1, R2, s.mu, g.phi1)
+    if Fe == 0:
+        delta = 0.0
+    else:
+        delta = brentq(lambda x: _elastic_force(s, x) - Fe, -u_cap, u_cap, xtol=1e-16)
+    y0 = np.zeros(dyn.N_STATE)
+    y0[dyn.I_DELTA] = delta
+    y0[dyn.I_U] = delta
+    y0[dyn.I_OMEGA1] = omega1
+    y0[dyn.I_OMEGA2] = omega1 * R1 / R2
+    return y0
+
+
+def initial_state(scenario: Scenario, initial: str, fidelity: str) -> np.ndarray:
+    """``zero`` (start-up from rest, the paper's choice) or ``operating_point``."""
+    _check_choice("initial", initial, INITIAL_STATES)
+    if initial == "zero":
+        return np.zeros(dyn.N_STATE)
+    return operating_point(scenario, fidelity)
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Time series of one simulation (SI units throughout).
+
+    Attributes
+    ----------
+    t : ndarray
+        Time [s].
+    theta1, theta2 : ndarray
+        Pulley angles [rad] (θ1 = (δ + R2 θ2)/R1).
+    omega1, omega2 : ndarray
+        Pulley speeds [rad/s].
+    delta : ndarray
+        Belt stretch R1θ1 − R2θ2 [m].
+    u : ndarray
+        Elastic stretch of the gross-slip element [m] (= δ in `paper` mode).
+    alpha : ndarray
+        Slip angle [rad].
+    K1, K2 : ndarray
+        Tight/slack equivalent stiffness [N/m].
+    Fe, F1, F2 : ndarray
+        Effective, tight- and slack-side tension, all belts [N].
+    M_ed, M_bf : ndarray
+        Motor and driven-pulley load torque [N·m].
+    J_bs : ndarray
+        Driven-side equivalent inertia [kg·m²].
+    P_s, P_slip, P_damp, P_brg, P_L : ndarray
+        Creep, gross-slip, damping, bearing and load power [W].
+    energy : dict of ndarray
+        Cumulative energies from t = 0 [J] (``motor, load, creep, slip, damp, brg, elastic,
+        in, in_ext, fric``) and ``eta_integral`` [s] (∫ P_s/P_in dt).
+    capped : ndarray of bool
+        α at the wrap-angle cap.
+    sliding : ndarray of bool
+        Gross slip in progress (`extended`).
+    warnings : tuple of str
+        Everything a user must know about this run (cap, gross slip, sliding failure...).
+    ok : bool
+        False when the run failed (non-finite state or sliding failure): do not use the
+        numbers as a normal result.
+    final_state : ndarray
+        Full kernel state at the last recorded time (for continuation).
+    final_load_phase : float
+        Synthetic load phase at the end [rad] (continuation carries it over).
+    """
+
+    scenario: Scenario
+    fidelity: str
+    method: str
+    dt: float
+    t: np.ndarray
+    theta1: np.ndarray
+    theta2: np.ndarray
+    omega1: np.ndarray
+    omega2: np.ndarray
+    delta: np.ndarray
+    u: np.ndarray
+    alpha: np.ndarray
+    K1: np.ndarray
+    K2: np.ndarray
+    Fe: np.ndarray
+    F1: np.ndarray
+    F2: np.ndarray
+    M_ed: np.ndarray
+    M_bf: np.ndarray
+    J_bs: np.ndarray
+    P_s: np.ndarray
+    P_slip: np.ndarray
+    P_damp: np.ndarray
+    P_brg: np.ndarray
+    P_L: np.ndarray
+    energy: dict = field(repr=False)
+    capped: np.ndarray = field(repr=False)
+    sliding: np.ndarray = field(repr=False)
+    warnings: tuple[str, ...] = ()
+    ok: bool = True
+    sliding_failure: bool = False
+    capped_fraction: float = 0.0
+    gross_slip_fraction: float = 0.0
+    final_state: np.ndarray = field(default=None, repr=False)
+    final_load_phase: float = 0.0
+
+    @property
+    def kinetic_energy(self) -> np.ndarray:
+        """½ J_es ω1² + ½ J_bs ω2² [J]."""
+        return 0.5 * self.scenario.J_es * self.omega1**2 + 0.5 * self.J_bs * self.omega2**2
+
+
+def _assemble(
+    scenario, fidelity, method, dt, t, states, diags, status, capped_frac, slip_frac, phase0
+):
+    R1, R2 = scenario.D1 / 2, scenario.D2 / 2
+    warnings = []
+    if capped_frac > 0:
+        if fidelity == "paper":
+            warnings.append(
+                f"slip angle at the wrap-angle cap for {100 * capped_frac:.2f} % of the time: "
+                "the belt grossly slips there and `paper` mode lets the belt force keep growing "
+                "(unphysical); use `extended` fidelity or raise the preload"
+            )
+        else:
+            warnings.append(
+                f"slip angle at the wrap-angle cap for {100 * capped_frac:.2f} % of the time"
+            )
+    if slip_frac > 0:
+        warnings.append(f"gross slip for {100 * slip_frac:.2f} % of the time")
+    sliding_failure = status == dyn.STATUS_SLIDING_FAILURE
+    if sliding_failure:
+        warnings.append(
+            f"sliding failure at t = {t[-1]:.3f} s: the driven pulley stopped or reversed "
+            "(the load overpowers the belt); the numbers are not a valid operating result"
+        )
+    if status == dyn.STATUS_NONFINITE:
+        warnings.append("the state became non-finite (numerical blow-up); run stopped")
+    delta = states[:, dyn.I_DELTA]
+    theta2 = states[:, dyn.I_THETA2]
+    energy_cols = {
+        "motor": dyn.I_E_MOTOR,
+        "load": dyn.I_E_LOAD,
+        "creep": dyn.I_E_CREEP,
+        "slip": dyn.I_E_SLIP,
+        "damp": dyn.I_E_DAMP,
+        "brg": dyn.I_E_BRG,
+        "elastic": dyn.I_E_ELASTIC,
+        "in": dyn.I_E_IN,
+        "in_ext": dyn.I_E_IN_EXT,
+        "fric": dyn.I_E_FRIC,
+        "eta_integral": dyn.I_ETA_INT,
+    }
+    d = diags
+    return SimulationResult(
+        scenario=scenario,
+        fidelity=fidelity,
+        method=method,
+        dt=dt,
+        t=t,
+        theta1=(delta + R2 * theta2) / R1,
+        theta2=theta2,
+        omega1=states[:, dyn.I_OMEGA1],
+        omega2=states[:, dyn.I_OMEGA2],
+        delta=delta,
+        u=states[:, dyn.I_U],
+        alpha=d[:, dyn.D_ALPHA],
+        K1=d[:, dyn.D_K1],
+        K2=d[:, dyn.D_K2],
+        Fe=d[:, dyn.D_FE],
+        F1=d[:, dyn.D_F1],
+        F2=d[:, dyn.D_F2],
+        M_ed=d[:, dyn.D_M_ED],
+        M_bf=d[:, dyn.D_M_BF],
+        J_bs=d[:, dyn.D_J_BS],
+        P_s=d[:, dyn.D_P_S],
+        P_slip=d[:, dyn.D_P_SLIP],
+        P_damp=d[:, dyn.D_P_DAMP],
+        P_brg=d[:, dyn.D_P_BRG],
+        P_L=d[:, dyn.D_P_L],
+        energy={k: states[:, i] for k, i in energy_cols.items()},
+        capped=d[:, dyn.D_CAPPED] > 0,
+        sliding=d[:, dyn.D_SLIDING] > 0,
+        warnings=tuple(warnings),
+        ok=status == dyn.STATUS_OK,
+        sliding_failure=sliding_failure,
+        capped_fraction=capped_frac,
+        gross_slip_fraction=slip_frac,
+        final_state=states[-1].copy(),
+        final_load_phase=phase0 + scenario.omega_f * float(t[-1] - t[0]),
+    )
+
+
+def simulate(
+    scenario: Scenario,
+    t_end: float,
+    *,
+    dt: float | None = None,
+    fidelity: str = "paper",
+    initial: str = "operating_point",
+    method: str = "rk4",
+    n_out: int | None = None,
+    state0: np.ndarray | None = None,
+    load_phase0: float = 0.0,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+) -> SimulationResult:
+    """Simulate the belt drive from t = 0 to ``t_end``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Drive, motor, load and inertia.
+    t_end : float
+        Simulated time [s], > 0.
+    dt : float, optional
+        RK4 step [s]; default min(1 ms, T_f/80). Rejected when RK4 would be unstable.
+    fidelity : {"paper", "extended"}
+        `paper`: the paper's equations with the corrections of MODEL.md §11 (Eq. 13 friction
+        terms on, no gross slip, no bearings). `extended`: gross slip and bearing losses.
+    initial : {"operating_point", "zero"}
+        Quasi-static state at the mean load, or start-up from rest.
+    method : {"rk4", "dop853"}
+        Compiled fixed-step RK4, or scipy's adaptive DOP853 (accuracy reference; no gross-slip
+        clamp, so use it in `paper` mode or below the slip threshold).
+    n_out : int, optional
+        Number of recorded samples (default: every step up to 20,000 samples).
+    state0 : ndarray, optional
+        Full kernel state to start from (continuation); overrides ``initial``.
+    load_phase0 : float
+        Synthetic load phase at t = 0 [rad].
+    rtol, atol : float
+        DOP853 tolerances.
+
+    Notes
+    -----
+    Eq. 1 (corrected), Eq. 4–6, 11, 13, 14, 22; MODEL.md §7. RK4 as in the paper.
+    """
+    _check_choice("method", method, METHODS)
+    _check_choice("fidelity", fidelity, FIDELITIES)
+    if not (math.isfinite(t_end) and t_end > 0):
+        raise ValueError(f"t_end = {t_end!r} s is outside the allowed range (0, inf) s")
+    dt = check_time_step(scenario, default_time_step(scenario) if dt is None else float(dt))
+    p, lc, ls, jc, js = parameter_vector(scenario, fidelity, load_phase0)
+    if state0 is None:
+        y0 = initial_state(scenario, initial, fidelity)
+    else:
+        y0 = np.array(state0, dtype=float)
+        if y0.shape != (dyn.N_STATE,):
+            raise ValueError(f"state0 must have {dyn.N_STATE} entries, got {y0.shape}")
+        y0[dyn.I_E_MOTOR :] = 0.0
+    n_steps = max(1, int(round(t_end / dt)))
+    if n_out is None:
+        n_out = min(n_steps + 1, DEFAULT_MAX_SAMPLES)
+    stride = max(1, n_steps // max(1, n_out - 1))
+    if method == "rk4":
+        rows = n_steps // stride + 2
+        out = np.empty((rows, dyn.N_STATE))
+        diag = np.empty((rows, dyn.N_DIAG))
+        status, n_rows, capped, sliding, steps_done = dyn.rk4_integrate(
+            y0, 0.0, dt, n_steps, stride, p, lc, ls, jc, js, out, diag
+        )
+        t = np.arange(n_rows) * stride * dt
+        if status != dyn.STATUS_NONFINITE:
+            t[-1] = steps_done * dt  # the last row is the final (or failing) step
+        return _assemble(
+            scenario,
+            fidelity,
+            method,
+            dt,
+            t,
+            out[:n_rows],
+            diag[:n_rows],
+            status,
+            capped / max(steps_done, 1),
+            sliding / max(steps_done, 1),
+            load_phase0,
+        )
+    return _simulate_dop853(
+        scenario,
+        fidelity,
+        y0,
+        n_steps * dt,
+        stride * dt,
+        p,
+        lc,
+        ls,
+        jc,
+        js,
+        rtol,
+        atol,
+        dt,
+        load_phase0,
+    )
+
+
+def _simulate_dop853(
+    scenario, fidelity, y0, t_end, t_sample, p, lc, ls, jc, js, rtol, atol, dt, phase0
+):
+    guess = np.zeros(1)
+    dy = np.empty(dyn.N_STATE)
+    diag = np.empty(dyn.N_DIAG)
+
+    def rhs(t, y):
+        dyn.rhs_kernel(t, y, p, lc, ls, jc, js, guess, dy, diag)
+        return dy.copy()
+
+    n = int(round(t_end / t_sample))
+    t_eval = np.linspace(0.0, n * t_sample, n + 1)
+    sol = solve_ivp(
+        rhs, (0.0, t_eval[-1]), y0, method="DOP853", t_eval=t_eval, rtol=rtol, atol=atol
+    )
+    if not sol.success:
+        raise RuntimeError(f"solve_ivp failed: {sol.message}")
+    states = sol.y.T.copy()
+    diags = np.empty((states.shape[0], dyn.N_DIAG))
+    for i, (t, y) in enumerate(zip(sol.t, states, strict=True)):
+        dyn.rhs_kernel(t, y, p, lc, ls, jc, js, guess, dy, diags[i])
+    status = dyn.STATUS_OK
+    if not np.all(np.isfinite(states)):
+        status = dyn.STATUS_NONFINITE
+    capped = float(np.mean(diags[:, dyn.D_CAPPED] > 0))
+    return _assemble(
+        scenario, fidelity, "dop853", dt, sol.t, states, diags, status, capped, 0.0, phase0
+    )
+
+
+def warm_up() -> None:
+    """Compile (or load from cache) the kernels: call once when a worker starts."""
+    from . import presets
+
+    simulate(presets.load("sec323"), 0.01, fidelity="extended")
+    simulate(presets.load("sec323"), 0.01, fidelity="paper")
