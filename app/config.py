@@ -1,0 +1,58 @@
+"""Service settings, read from ``BDS_*`` environment variables (pydantic-settings)."""
+
+from __future__ import annotations
+
+import os
+from functools import cached_property
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field, SecretStr
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+
+class Settings(BaseSettings):
+    """Everything the service reads from its environment; each field is ``BDS_<NAME>``."""
+
+    model_config = SettingsConfigDict(env_prefix="BDS_", extra="ignore")
+
+    data_dir: Path = Field(Path("data"), description="Directory of the default SQLite file")
+    database_url: str | None = Field(
+        None, description="SQLAlchemy URL; default sqlite:///<data_dir>/bds.sqlite"
+    )
+    executor: Literal["process", "inline", "dask"] = "process"
+    workers: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=1, le=256)
+    dask_scheduler: str | None = Field(None, description="Dask scheduler address (dask executor)")
+    host: str = "127.0.0.1"
+    port: int = Field(8000, ge=0, le=65535)
+    api_token: SecretStr | None = Field(None, description="Bearer token for mutating endpoints")
+    embed_worker: bool = Field(True, description="Run the job coordinator inside `bds serve`")
+    load_examples: bool = Field(True, description="Load the example wells into an empty database")
+
+    # Limits: protect one machine from one request.
+    max_batch_size: int = Field(1000, ge=1, description="Wells per batch")
+    max_frequencies: int = Field(400, ge=1, description="Frequencies per amplitude-frequency sweep")
+    max_preloads: int = Field(100, ge=1, description="Preloads per energy-vs-preload sweep")
+    max_simulated_time: float = Field(600.0, gt=0, description="Simulated time per run [s]")
+    max_request_body: int = Field(5_000_000, ge=1024, description="Request body size [bytes]")
+    job_time_budget: float = Field(1800.0, gt=0, description="Wall-clock budget of one job [s]")
+
+    # Coordinator tuning.
+    lease_seconds: float = Field(30.0, gt=0, description="A running job's lease [s]")
+    max_attempts: int = Field(3, ge=1, description="Runs of a job before a crash fails it")
+    poll_interval: float = Field(0.2, gt=0, description="Coordinator loop period [s]")
+
+    @cached_property
+    def resolved_database_url(self) -> str:
+        """The database URL, defaulting to a SQLite file inside ``data_dir``."""
+        if self.database_url:
+            return self.database_url
+        return f"sqlite:///{(self.data_dir / 'bds.sqlite').resolve()}"
+
+    @property
+    def base_url(self) -> str:
+        return f"http://{self.host}:{self.port}"
+
+
+def get_settings() -> Settings:
+    return Settings()

@@ -1,0 +1,1 @@
+"""Durable jobs: the coordinator, its executors and the task functions workers run."""

@@ -1,0 +1,369 @@
+"""The single writer of job state: claims queued jobs, runs them on an executor, records results.
+
+One loop (``step``) does, in order: lease upkeep (renew own leases, re-queue expired ones),
+progress from the workers' channel, cancellation flags to workers, finished futures to results,
+new claims up to the worker count, and batch parents' state from their children.
+A finished job is written only while this coordinator still holds its lease, and
+``results.job_id`` is unique, so a job can never complete twice.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import socket
+import threading
+import time
+import uuid
+from collections.abc import Mapping
+from concurrent.futures import Future
+from dataclasses import dataclass
+
+from sqlalchemy import func, update
+from sqlalchemy.engine import Engine
+from sqlalchemy.exc import IntegrityError
+from sqlmodel import Session, col, select
+
+from app.config import Settings
+from app.jobs import queue
+from app.jobs.executors import ExecutorHandle, JobCancelled, is_worker_crash, make_executor
+from app.jobs.tasks import TASKS, Task
+from app.models import TERMINAL_STATES, Job, Result, Well, WellSnapshot, utcnow
+
+log = logging.getLogger("bds.jobs")
+
+# Kinds whose summary becomes the well's fleet-table figures.
+WELL_SUMMARY_KINDS = frozenset({"full_report", "recommend", "simulate"})
+
+
+@dataclass
+class _InFlight:
+    job_id: str
+    future: Future
+    submitted: float  # time.monotonic() [s]
+    over_budget: bool = False
+    cancel_sent: bool = False
+
+
+class Coordinator:
+    """Claims jobs from the table and hands them to ``executor`` (default: from settings)."""
+
+    def __init__(
+        self,
+        engine: Engine,
+        settings: Settings,
+        *,
+        tasks: Mapping[str, Task] | None = None,
+        executor: ExecutorHandle | None = None,
+    ):
+        self.engine = engine
+        self.settings = settings
+        self.tasks = dict(TASKS if tasks is None else tasks)
+        self.owner = f"{socket.gethostname()}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+        self.executor = executor
+        self._in_flight: dict[str, _InFlight] = {}
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._last_upkeep = float("-inf")
+        self.heartbeat = float("-inf")
+
+    # ---- lifecycle ------------------------------------------------------------------------
+    def start(self, *, background: bool = True) -> None:
+        """Create the executor, re-queue expired leases and (by default) loop in a thread."""
+        if self.executor is None:
+            self.executor = make_executor(self.settings)
+        with Session(self.engine) as session:
+            queue.requeue_expired(session)
+        if background:
+            self._thread = threading.Thread(target=self._loop, name="bds-coordinator", daemon=True)
+            self._thread.start()
+
+    def stop(self, grace: float = 5.0) -> None:
+        """Stop claiming, let running jobs finish for ``grace`` seconds, re-queue the rest."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
+        deadline = time.monotonic() + grace
+        while self._in_flight and time.monotonic() < deadline:
+            self.step(claim=False)
+            time.sleep(min(self.settings.poll_interval, 0.05))
+        self._release_in_flight()
+        if self.executor is not None:
+            _terminate_workers(self.executor)
+            self.executor.shutdown(wait=False)
+
+    @property
+    def is_alive(self) -> bool:
+        """The loop ran recently (readiness)."""
+        stale_after = 10 * self.settings.poll_interval + 5.0
+        running = self._thread is None or self._thread.is_alive()
+        return running and time.monotonic() - self.heartbeat < stale_after
+
+    def _loop(self) -> None:
+        while not self._stop.is_set():
+            try:
+                self.step()
+            except Exception:  # keep coordinating; the next step retries
+                log.exception("coordinator step failed")
+            self._stop.wait(self.settings.poll_interval)
+
+    def run_until_idle(self, timeout: float = 60.0) -> None:
+        """Step until no job is queued or running (tests and ``bds worker --once``)."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            self.step()
+            if not self._in_flight and not self._has_pending():
+                return
+            time.sleep(0.01)
+        raise TimeoutError(f"jobs still pending after {timeout} s")
+
+    def _has_pending(self) -> bool:
+        with Session(self.engine) as session:
+            pending = select(func.count()).where(col(Job.status).in_(("queued", "running")))
+            return session.exec(pending).one() > 0
+
+    # ---- one step -------------------------------------------------------------------------
+    def step(self, *, claim: bool = True) -> None:
+        self.heartbeat = time.monotonic()
+        with Session(self.engine) as session:
+            self._upkeep(session)
+            self._apply_progress(session)
+            self._send_cancellations(session)
+            self._collect_finished(session)
+            if claim:
+                self._claim_and_submit(session)
+            self._refresh_batches(session)
+
+    def _upkeep(self, session: Session) -> None:
+        if time.monotonic() - self._last_upkeep < self.settings.lease_seconds / 3:
+            return
+        self._last_upkeep = time.monotonic()
+        queue.renew_leases(session, self.owner, list(self._in_flight), self.settings.lease_seconds)
+        queue.requeue_expired(session)
+
+    def _apply_progress(self, session: Session) -> None:
+        latest: dict[str, tuple[float, str]] = {}
+        for job_id, fraction, message in self.executor.channel.drain():
+            latest[job_id] = (fraction, message)
+        for job_id, (fraction, message) in latest.items():
+            session.exec(
+                update(Job)
+                .where(*self._owned(job_id))
+                .values(progress=fraction, message=message[:500])
+            )
+        session.commit()
+
+    def _send_cancellations(self, session: Session) -> None:
+        if not self._in_flight:
+            return
+        flagged = set(
+            session.exec(
+                select(Job.id).where(col(Job.id).in_(list(self._in_flight)), Job.cancel_requested)
+            ).all()
+        )
+        budget = self.settings.job_time_budget
+        for entry in self._in_flight.values():
+            if time.monotonic() - entry.submitted > budget:
+                entry.over_budget = True
+            if (entry.job_id in flagged or entry.over_budget) and not entry.cancel_sent:
+                self.executor.channel.cancel(entry.job_id)
+                entry.cancel_sent = True
+
+    def _claim_and_submit(self, session: Session) -> None:
+        free = self.settings.workers - len(self._in_flight)
+        for job_id in queue.claim(session, self.owner, self.settings.lease_seconds, free):
+            job = session.get(Job, job_id)
+            task = self.tasks.get(job.kind)
+            snapshot = session.get(WellSnapshot, job.snapshot_id) if job.snapshot_id else None
+            if task is None or snapshot is None:
+                reason = f"no task for kind {job.kind!r}" if task is None else "no well snapshot"
+                self._finish(session, job_id, "failed", error=reason)
+                continue
+            future = self.executor.submit(
+                task, job_id, snapshot.config, job.options, self.executor.channel
+            )
+            self._in_flight[job_id] = _InFlight(job_id, future, time.monotonic())
+
+    # ---- finishing ------------------------------------------------------------------------
+    def _collect_finished(self, session: Session) -> None:
+        crashed = False
+        for entry in [e for e in self._in_flight.values() if e.future.done()]:
+            del self._in_flight[entry.job_id]
+            self.executor.channel.forget(entry.job_id)
+            exc = entry.future.exception()
+            if exc is None:
+                self._succeed(session, entry.job_id, entry.future.result())
+            elif isinstance(exc, JobCancelled) and entry.over_budget:
+                limit = self.settings.job_time_budget
+                self._finish(session, entry.job_id, "failed", error=f"over the {limit:g} s budget")
+            elif isinstance(exc, JobCancelled):
+                self._finish(session, entry.job_id, "cancelled", message="cancelled")
+            elif is_worker_crash(exc):
+                crashed = True
+                self._retry_or_fail(session, entry.job_id, exc)
+            else:
+                self._finish(session, entry.job_id, "failed", error=_readable(exc))
+        if crashed:
+            log.warning("worker crashed; restarting the %s executor", self.executor.name)
+            self.executor.restart()
+
+    def _owned(self, job_id: str) -> tuple:
+        return (
+            col(Job.id) == job_id,
+            col(Job.status) == "running",
+            col(Job.lease_owner) == self.owner,
+        )
+
+    def _finish(
+        self, session: Session, job_id: str, status: str, *, error=None, message=None, **extra
+    ) -> bool:
+        """Move an owned running job to ``status``; False if the lease was lost meanwhile."""
+        values = dict(
+            status=status,
+            error=error,
+            message=message or status,
+            lease_owner=None,
+            lease_expires_at=None,
+            **extra,
+        )
+        if status in TERMINAL_STATES:
+            values["finished_at"] = utcnow()
+        done = session.exec(update(Job).where(*self._owned(job_id)).values(**values)).rowcount
+        session.commit()
+        return done == 1
+
+    def _retry_or_fail(self, session: Session, job_id: str, exc: BaseException) -> None:
+        job = session.get(Job, job_id)
+        session.refresh(job)
+        if job.attempts < job.max_attempts:
+            note = f"worker crashed ({type(exc).__name__}); re-queued after attempt {job.attempts}"
+            self._finish(session, job_id, "queued", message=note)
+        else:
+            error = f"the worker crashed on all {job.attempts} attempts ({type(exc).__name__})"
+            self._finish(session, job_id, "failed", error=error)
+
+    def _succeed(self, session: Session, job_id: str, payload) -> None:
+        if not isinstance(payload, dict):
+            self._finish(session, job_id, "failed", error="the task returned no payload dict")
+            return
+        done = session.exec(
+            update(Job)
+            .where(*self._owned(job_id))
+            .values(
+                status="succeeded",
+                progress=1.0,
+                message="succeeded",
+                error=None,
+                lease_owner=None,
+                lease_expires_at=None,
+                finished_at=utcnow(),
+            )
+        ).rowcount
+        if done != 1:  # our lease expired and the job went back to the queue
+            session.rollback()
+            return
+        job = session.get(Job, job_id)
+        summary = payload.get("summary") or {}
+        session.add(_result_row(job, payload, summary))
+        if job.well_id is not None and job.kind in WELL_SUMMARY_KINDS:
+            self._update_well_summary(session, job, summary)
+        try:
+            session.commit()
+        except IntegrityError:  # a result for this job exists already: keep the first
+            session.rollback()
+            log.warning("duplicate result for job %s ignored", job_id)
+
+    @staticmethod
+    def _update_well_summary(session: Session, job: Job, summary: dict) -> None:
+        well = session.get(Well, job.well_id)
+        if well is None:
+            return
+        well.loss_percent = summary.get("loss_percent")
+        well.yearly_saving = summary.get("yearly_saving")
+        well.latest_job_id = job.id
+        session.add(well)
+
+    def _release_in_flight(self) -> None:
+        """Hand unfinished jobs back to the queue without charging them an attempt."""
+        if not self._in_flight:
+            return
+        with Session(self.engine) as session:
+            for job_id in list(self._in_flight):
+                session.exec(
+                    update(Job)
+                    .where(*self._owned(job_id))
+                    .values(
+                        status="queued",
+                        lease_owner=None,
+                        lease_expires_at=None,
+                        attempts=Job.attempts - 1,
+                        message="re-queued at shutdown",
+                    )
+                )
+            session.commit()
+        self._in_flight.clear()
+
+    # ---- batches --------------------------------------------------------------------------
+    def _refresh_batches(self, session: Session) -> None:
+        open_batches = session.exec(
+            select(Job).where(
+                Job.kind == queue.BATCH_KIND, col(Job.status).in_(("queued", "running"))
+            )
+        ).all()
+        for batch in open_batches:
+            counts = dict(
+                session.exec(
+                    select(Job.status, func.count())
+                    .where(Job.parent_id == batch.id)
+                    .group_by(Job.status)
+                ).all()
+            )
+            _apply_batch_state(batch, counts)
+            session.add(batch)
+        session.commit()
+
+
+def _apply_batch_state(batch: Job, counts: dict[str, int]) -> None:
+    """A batch's state from its children's: running until every child is terminal."""
+    total = sum(counts.values())
+    finished = sum(counts.get(state, 0) for state in TERMINAL_STATES)
+    batch.progress = finished / total if total else 1.0
+    batch.message = f"{finished} of {total} jobs finished"
+    if finished < total:
+        started = finished or counts.get("running", 0)
+        batch.status = "running" if started else "queued"
+        return
+    if batch.cancel_requested and counts.get("cancelled", 0):
+        batch.status = "cancelled"
+    elif total and counts.get("failed", 0) == total:
+        batch.status, batch.error = "failed", "every job of the batch failed"
+    else:
+        batch.status = "succeeded"
+    batch.finished_at = utcnow()
+
+
+def _result_row(job: Job, payload: dict, summary: dict) -> Result:
+    return Result(
+        job_id=job.id,
+        well_id=job.well_id,
+        snapshot_id=job.snapshot_id,
+        kind=job.kind,
+        payload=payload,
+        loss_percent=summary.get("loss_percent"),
+        recommended_centre_distance=summary.get("recommended_centre_distance"),
+        centre_distance_move=summary.get("centre_distance_move"),
+        yearly_saving=summary.get("yearly_saving"),
+        warnings=list(summary.get("warnings") or []),
+    )
+
+
+def _readable(exc: BaseException) -> str:
+    text = str(exc).strip() or "no message"
+    return f"{type(exc).__name__}: {text}"[:2000]
+
+
+def _terminate_workers(handle: ExecutorHandle) -> None:
+    # ProcessPoolExecutor has no public terminate before Python 3.14; without it, a long task
+    # would keep `bds serve` from exiting.
+    for process in list(getattr(handle.executor, "_processes", {}).values()):
+        process.terminate()

@@ -1,0 +1,156 @@
+"""Job-table operations shared by the API (enqueue, cancel) and the coordinator (claim, lease).
+
+State machine: queued -> running -> succeeded | failed | cancelled; a crashed or expired running
+job goes back to queued until ``max_attempts`` runs were used. Claims are compare-and-set
+updates (``WHERE status = 'queued'``), so two coordinators can never run the same job at once.
+"""
+
+from __future__ import annotations
+
+from datetime import timedelta
+
+from sqlalchemy import update
+from sqlmodel import Session, col, select
+
+from app.models import TERMINAL_STATES, Job, Well, WellSnapshot, utcnow
+
+BATCH_KIND = "batch"
+
+
+def snapshot_of(session: Session, well: Well) -> WellSnapshot:
+    """The immutable snapshot of ``well`` at its current version (created on first use)."""
+    existing = session.exec(
+        select(WellSnapshot).where(
+            WellSnapshot.well_id == well.id, WellSnapshot.well_version == well.version
+        )
+    ).first()
+    if existing is not None:
+        return existing
+    snapshot = WellSnapshot(
+        well_id=well.id, well_version=well.version, name=well.name, config=well.config
+    )
+    session.add(snapshot)
+    session.flush()
+    return snapshot
+
+
+def inline_snapshot(session: Session, name: str, config: dict) -> WellSnapshot:
+    """A snapshot of a configuration that is not a stored well (inline batch wells)."""
+    snapshot = WellSnapshot(name=name, config=config)
+    session.add(snapshot)
+    session.flush()
+    return snapshot
+
+
+def enqueue(
+    session: Session,
+    kind: str,
+    snapshot: WellSnapshot | None,
+    options: dict,
+    *,
+    max_attempts: int,
+    parent_id: str | None = None,
+) -> Job:
+    """Add a queued job (flushed, not committed: the caller commits with its other rows)."""
+    job = Job(
+        kind=kind,
+        snapshot_id=snapshot.id if snapshot else None,
+        well_id=snapshot.well_id if snapshot else None,
+        options=options,
+        max_attempts=max_attempts,
+        parent_id=parent_id,
+        message="queued",
+    )
+    session.add(job)
+    session.flush()
+    return job
+
+
+def request_cancel(session: Session, job: Job) -> None:
+    """Cancel a queued job now; flag a running one for its worker. Batches cancel children."""
+    now = utcnow()
+    targets = [job]
+    if job.kind == BATCH_KIND:
+        targets += list(session.exec(select(Job).where(Job.parent_id == job.id)))
+    for target in targets:
+        if target.status in TERMINAL_STATES:
+            continue
+        target.cancel_requested = True
+        if target.status == "queued":
+            target.status, target.finished_at, target.message = "cancelled", now, "cancelled"
+        session.add(target)
+    session.commit()
+
+
+def claim(session: Session, owner: str, lease_seconds: float, limit: int) -> list[str]:
+    """Atomically move up to ``limit`` queued jobs to running under ``owner``'s lease."""
+    if limit <= 0:
+        return []
+    candidates = session.exec(
+        select(Job.id)
+        .where(Job.status == "queued", Job.kind != BATCH_KIND)
+        .order_by(col(Job.created_at), col(Job.id))
+        .limit(limit)
+    ).all()
+    now = utcnow()
+    claimed = []
+    for job_id in candidates:
+        outcome = session.exec(
+            update(Job)
+            .where(col(Job.id) == job_id, col(Job.status) == "queued")
+            .values(
+                status="running",
+                lease_owner=owner,
+                lease_expires_at=now + timedelta(seconds=lease_seconds),
+                attempts=Job.attempts + 1,
+                started_at=now,
+                message="running",
+            )
+        )
+        if outcome.rowcount == 1:
+            claimed.append(job_id)
+    session.commit()
+    return claimed
+
+
+def renew_leases(session: Session, owner: str, job_ids: list[str], lease_seconds: float) -> None:
+    if not job_ids:
+        return
+    session.exec(
+        update(Job)
+        .where(col(Job.id).in_(job_ids), col(Job.lease_owner) == owner)
+        .values(lease_expires_at=utcnow() + timedelta(seconds=lease_seconds))
+    )
+    session.commit()
+
+
+def requeue_expired(session: Session) -> int:
+    """Re-queue running jobs whose lease expired (their coordinator died); fail exhausted ones."""
+    now = utcnow()
+    expired = (
+        col(Job.status) == "running",
+        col(Job.kind) != BATCH_KIND,
+        col(Job.lease_expires_at) < now,
+    )
+    cancelled = session.exec(
+        update(Job)
+        .where(*expired, col(Job.cancel_requested))
+        .values(status="cancelled", lease_owner=None, finished_at=now, message="cancelled")
+    ).rowcount
+    failed = session.exec(
+        update(Job)
+        .where(*expired, col(Job.attempts) >= col(Job.max_attempts))
+        .values(
+            status="failed",
+            lease_owner=None,
+            finished_at=now,
+            error="the worker running this job stopped (lease expired) on every attempt",
+        )
+    ).rowcount
+    requeued = session.exec(
+        update(Job)
+        .where(*expired)
+        .values(status="queued", lease_owner=None, lease_expires_at=None, message="re-queued")
+    ).rowcount
+    session.commit()
+    return cancelled + failed + requeued

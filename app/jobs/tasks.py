@@ -1,0 +1,239 @@
+"""The functions a job runs: top-level, plain data in and out, so they pickle to any worker.
+
+Each task is ``task(well_config, options, progress) -> dict`` where ``well_config`` is a
+``WellConfig`` dumped with ``model_dump(mode="json")``, ``options`` the validated options of the
+kind (see :mod:`app.schemas`) and ``progress(fraction, message)`` reports 0-1 progress; it raises
+``JobCancelled`` when the job was cancelled, so tasks call it between steps.
+
+Every payload has ``kind``, ``summary`` (``loss_percent`` [%], ``recommended_centre_distance``
+[m], ``centre_distance_move`` [m], ``yearly_saving`` [currency/yr], ``warnings``) and the
+kind's data; :mod:`app.charts` documents the data each chart reads.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+import bds_model
+from app.schemas import OPTIONS_MODELS, WellConfig, well_to_scenario
+
+Progress = Callable[[float, str], None]
+Task = Callable[[dict, dict, Progress], dict]
+
+# Series of SimulationResult sent to the time-series and stiffness charts.
+SIMULATION_SERIES = (
+    "t", "omega1", "omega2", "delta", "alpha", "K1", "K2", "Fe", "F1", "F2", "M_ed", "M_bf",
+    "P_s", "P_L",
+)  # fmt: skip
+
+
+def plain(value: Any) -> Any:
+    """``value`` as JSON-able data: dataclasses, numpy arrays/scalars, non-finite floats -> None."""
+    if hasattr(value, "to_dict"):
+        return plain(value.to_dict())
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, dict):
+        return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return plain(value.tolist())
+    if isinstance(value, np.generic):
+        return plain(value.item())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if value is None or isinstance(value, str | int | float | bool):
+        return value
+    return str(value)
+
+
+def summary(
+    loss_percent: float | None = None,
+    recommended_centre_distance: float | None = None,
+    centre_distance_move: float | None = None,
+    yearly_saving: float | None = None,
+    warnings: tuple[str, ...] | list[str] = (),
+) -> dict:
+    """The summary block every payload carries (units in the module docstring)."""
+    return plain(
+        {
+            "loss_percent": loss_percent,
+            "recommended_centre_distance": recommended_centre_distance,
+            "centre_distance_move": centre_distance_move,
+            "yearly_saving": yearly_saving,
+            "warnings": list(warnings),
+        }
+    )
+
+
+def _scenario(well_config: dict):
+    return well_to_scenario(WellConfig.model_validate(well_config))
+
+
+def _options(kind: str, options: dict):
+    return OPTIONS_MODELS[kind].model_validate(options or {})
+
+
+def _scaled(progress: Progress, start: float, stop: float) -> Progress:
+    """A progress callback mapping 0-1 onto [start, stop] of the parent's progress."""
+    return lambda fraction, message="": progress(start + (stop - start) * fraction, message)
+
+
+# ---- tasks ---------------------------------------------------------------------------------
+def simulate(well_config: dict, options: dict, progress: Progress) -> dict:
+    """One time-domain run with its energy balance (``bds_model.simulate``)."""
+    opts = _options("simulate", options)
+    scenario = _scenario(well_config)
+    progress(0.05, "simulating")
+    result = bds_model.simulate(
+        scenario,
+        opts.t_end,
+        fidelity=opts.fidelity,
+        method=opts.method,
+        initial=opts.initial,
+        n_out=opts.n_out,
+    )
+    progress(0.9, "energy balance")
+    energy = bds_model.energy_consumption(result)
+    warnings = tuple(result.warnings)
+    return {
+        "kind": "simulate",
+        "summary": summary(loss_percent=energy.loss_percent, warnings=warnings),
+        "fidelity": result.fidelity,
+        "ok": bool(result.ok),
+        "sliding_failure": bool(result.sliding_failure),
+        "series": {name: plain(getattr(result, name)) for name in SIMULATION_SERIES},
+        "energy": plain(energy),
+    }
+
+
+def amplitude_frequency(well_config: dict, options: dict, progress: Progress) -> dict:
+    """Amplitude-frequency curves, sweeping ω_f up and down (``bds_model.amplitude_frequency``)."""
+    opts = _options("amplitude_frequency", options)
+    frequencies = opts.frequencies or np.linspace(opts.f_min, opts.f_max, opts.n_frequencies)
+    progress(0.05, "sweeping load frequency")
+    result = bds_model.amplitude_frequency(
+        _scenario(well_config), np.asarray(frequencies, dtype=float), fidelity=opts.fidelity
+    )
+    data = plain(result)
+    return {
+        "kind": "amplitude_frequency",
+        "summary": summary(warnings=data.get("warnings", ())),
+        "result": data,
+    }
+
+
+def energy_vs_preload(well_config: dict, options: dict, progress: Progress) -> dict:
+    """Energy consumption against static preload (``bds_model.energy_vs_preload``)."""
+    opts = _options("energy_vs_preload", options)
+    scenario = _scenario(well_config)
+    preloads = opts.preloads or np.linspace(0.5, 2.0, opts.n_preloads) * scenario.F0
+    progress(0.05, "sweeping preload")
+    result = bds_model.energy_vs_preload(
+        scenario, np.asarray(preloads, dtype=float), fidelity=opts.fidelity
+    )
+    data = plain(result)
+    return {
+        "kind": "energy_vs_preload",
+        "summary": summary(warnings=data.get("warnings", ())),
+        "result": data,
+    }
+
+
+def energy_vs_load(well_config: dict, options: dict, progress: Progress) -> dict:
+    """Energy consumption against the maximum load torque M2 (``bds_model.energy_vs_load``)."""
+    opts = _options("energy_vs_load", options)
+    scenario = _scenario(well_config)
+    values = opts.load_values or np.linspace(0.5, 1.5, opts.n_loads) * scenario.M2
+    progress(0.05, "sweeping load")
+    result = bds_model.energy_vs_load(
+        scenario, np.asarray(values, dtype=float), fidelity=opts.fidelity
+    )
+    data = plain(result)
+    return {
+        "kind": "energy_vs_load",
+        "summary": summary(warnings=data.get("warnings", ())),
+        "result": data,
+    }
+
+
+def recommend(well_config: dict, options: dict, progress: Progress) -> dict:
+    """The recommended centre distance (``bds_model.recommend_centre_distance``)."""
+    opts = _options("recommend", options)
+    config = WellConfig.model_validate(well_config)
+    scenario = well_to_scenario(config)
+    economics = getattr(config, "economics", None)
+    recommendation = bds_model.recommend_centre_distance(
+        scenario,
+        safety_factor=opts.safety_factor,
+        tolerance_pp=opts.tolerance_pp,
+        max_belt_tension=opts.max_belt_tension,
+        current_centre_distance=scenario.centre_distance,
+        hours_per_year=getattr(economics, "hours_per_year", 8000),
+        price_per_kwh=getattr(economics, "price_per_kwh", None),
+        progress=lambda fraction, message="": progress(fraction, message or "searching preload"),
+    )
+    data = plain(recommendation)
+    return {"kind": "recommend", "summary": _recommendation_summary(data), "result": data}
+
+
+def _recommendation_summary(data: dict) -> dict:
+    return summary(
+        loss_percent=data.get("current_loss_percent"),
+        recommended_centre_distance=data.get("recommended_centre_distance"),
+        centre_distance_move=data.get("centre_distance_move"),
+        yearly_saving=data.get("yearly_saving"),
+        warnings=data.get("warnings", ()),
+    )
+
+
+# full_report sections: (task, share of the progress bar).
+_REPORT_SECTIONS: tuple[tuple[str, float], ...] = (
+    ("simulate", 0.15),
+    ("amplitude_frequency", 0.3),
+    ("energy_vs_preload", 0.2),
+    ("energy_vs_load", 0.15),
+    ("recommend", 0.2),
+)
+
+
+def full_report(well_config: dict, options: dict, progress: Progress) -> dict:
+    """Everything a well page shows: each analysis kind in turn, one payload per section."""
+    opts = _options("full_report", options)
+    sections: dict[str, dict] = {}
+    start = 0.0
+    for name, share in _REPORT_SECTIONS:
+        section_progress = _scaled(progress, start, start + share)
+        section_progress(0.0, name)
+        sections[name] = TASKS[name](
+            well_config, getattr(opts, name).model_dump(), section_progress
+        )
+        start += share
+    warnings = [w for section in sections.values() for w in section["summary"]["warnings"]]
+    headline = {**sections["recommend"]["summary"], "warnings": warnings}
+    if headline["loss_percent"] is None:
+        headline["loss_percent"] = sections["simulate"]["summary"]["loss_percent"]
+    return {"kind": "full_report", "summary": headline, "sections": sections}
+
+
+TASKS: dict[str, Task] = {
+    "simulate": simulate,
+    "amplitude_frequency": amplitude_frequency,
+    "energy_vs_preload": energy_vs_preload,
+    "energy_vs_load": energy_vs_load,
+    "recommend": recommend,
+    "full_report": full_report,
+}
+
+
+def warm_up() -> None:
+    """Worker initializer: load the compiled kernels before the first job arrives."""
+    from bds_model.integrate import warm_up as compile_kernels
+
+    compile_kernels()

@@ -1,0 +1,138 @@
+"""SQLModel tables: wells, immutable well snapshots, jobs, results, idempotency records.
+
+Table models are never request bodies; the API schemas live in :mod:`app.schemas`.
+"""
+
+from __future__ import annotations
+
+import uuid
+from datetime import UTC, datetime
+
+from sqlalchemy import JSON, Column, ForeignKey, Index, String, UniqueConstraint
+from sqlmodel import Field, SQLModel
+
+JOB_STATES = ("queued", "running", "succeeded", "failed", "cancelled")
+TERMINAL_STATES = frozenset({"succeeded", "failed", "cancelled"})
+
+
+def utcnow() -> datetime:
+    """Aware UTC now (SQLModel's UTCDateTime columns store UTC and return aware values)."""
+    return datetime.now(UTC)
+
+
+def new_job_id() -> str:
+    return uuid.uuid4().hex
+
+
+class Well(SQLModel, table=True):
+    """A well's current configuration; ``version`` increases on every change."""
+
+    __tablename__ = "wells"
+
+    id: int | None = Field(default=None, primary_key=True)
+    name: str = Field(index=True, max_length=200)
+    field: str = Field(default="", index=True, max_length=200)
+    tags: list[str] = Field(default_factory=list, sa_column=Column(JSON, nullable=False))
+    config: dict = Field(sa_column=Column(JSON, nullable=False))
+    version: int = Field(default=1)
+    created_at: datetime = Field(default_factory=utcnow)
+    updated_at: datetime = Field(default_factory=utcnow)
+    # Summary of the latest finished analysis, for sorting the fleet table.
+    loss_percent: float | None = Field(default=None, index=True)
+    yearly_saving: float | None = Field(default=None, index=True)
+    latest_job_id: str | None = Field(default=None, max_length=32)
+
+
+class WellSnapshot(SQLModel, table=True):
+    """The exact inputs of an analysis; never updated, survives deletion of its well."""
+
+    __tablename__ = "well_snapshots"
+
+    id: int | None = Field(default=None, primary_key=True)
+    well_id: int | None = Field(
+        default=None,
+        sa_column=Column(ForeignKey("wells.id", ondelete="SET NULL"), nullable=True, index=True),
+    )
+    well_version: int | None = Field(default=None)
+    name: str = Field(max_length=200)
+    config: dict = Field(sa_column=Column(JSON, nullable=False))
+    created_at: datetime = Field(default_factory=utcnow)
+
+
+class Job(SQLModel, table=True):
+    """The durable job record; the coordinator is its only writer once it is queued."""
+
+    __tablename__ = "jobs"
+    __table_args__ = (Index("ix_jobs_status_created", "status", "created_at"),)
+
+    id: str = Field(default_factory=new_job_id, primary_key=True, max_length=32)
+    kind: str = Field(index=True, max_length=40)
+    status: str = Field(default="queued", max_length=16)
+    well_id: int | None = Field(
+        default=None,
+        sa_column=Column(ForeignKey("wells.id", ondelete="SET NULL"), nullable=True, index=True),
+    )
+    snapshot_id: int | None = Field(
+        default=None,
+        sa_column=Column(ForeignKey("well_snapshots.id", ondelete="RESTRICT"), nullable=True),
+    )
+    parent_id: str | None = Field(
+        default=None,
+        sa_column=Column(
+            String(32), ForeignKey("jobs.id", ondelete="CASCADE"), nullable=True, index=True
+        ),
+    )
+    options: dict = Field(default_factory=dict, sa_column=Column(JSON, nullable=False))
+    progress: float = Field(default=0.0)
+    message: str = Field(default="", max_length=500)
+    attempts: int = Field(default=0)
+    max_attempts: int = Field(default=3)
+    lease_owner: str | None = Field(default=None, max_length=64)
+    lease_expires_at: datetime | None = Field(default=None)
+    cancel_requested: bool = Field(default=False)
+    error: str | None = Field(default=None)
+    created_at: datetime = Field(default_factory=utcnow)
+    started_at: datetime | None = Field(default=None)
+    finished_at: datetime | None = Field(default=None)
+
+
+class Result(SQLModel, table=True):
+    """A finished job's JSON payload plus summary columns for sorting and comparison."""
+
+    __tablename__ = "results"
+    __table_args__ = (UniqueConstraint("job_id", name="uq_results_job_id"),)
+
+    id: int | None = Field(default=None, primary_key=True)
+    job_id: str = Field(
+        sa_column=Column(String(32), ForeignKey("jobs.id", ondelete="CASCADE"), nullable=False)
+    )
+    well_id: int | None = Field(
+        default=None,
+        sa_column=Column(ForeignKey("wells.id", ondelete="SET NULL"), nullable=True, index=True),
+    )
+    snapshot_id: int | None = Field(
+        default=None,
+        sa_column=Column(ForeignKey("well_snapshots.id", ondelete="RESTRICT"), nullable=True),
+    )
+    kind: str = Field(max_length=40)
+    payload: dict = Field(sa_column=Column(JSON, nullable=False))
+    loss_percent: float | None = Field(default=None)
+    recommended_centre_distance: float | None = Field(default=None)
+    centre_distance_move: float | None = Field(default=None)
+    yearly_saving: float | None = Field(default=None)
+    warnings: list[str] = Field(default_factory=list, sa_column=Column(JSON, nullable=False))
+    created_at: datetime = Field(default_factory=utcnow)
+
+
+class IdempotencyRecord(SQLModel, table=True):
+    """The first response to a POST carrying an ``Idempotency-Key``, replayed on retries."""
+
+    __tablename__ = "idempotency_records"
+
+    key: str = Field(primary_key=True, max_length=200)
+    scope: str = Field(primary_key=True, max_length=200)
+    request_hash: str = Field(max_length=64)
+    status_code: int
+    body: dict = Field(sa_column=Column(JSON, nullable=False))
+    location: str | None = Field(default=None, max_length=500)
+    created_at: datetime = Field(default_factory=utcnow)

@@ -1,0 +1,251 @@
+"""API schemas: Create/Update/Public models and per-kind analysis options.
+
+The well configuration schema is ``bds_model.well.WellConfig``; this module is the one place
+that imports it, so the rest of the service writes ``from app.schemas import WellConfig``.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+# The one switch point: replace by `from bds_model.well import ...` when bds_model.well lands.
+from app._well_placeholder import WellConfig, example_wells, well_to_scenario
+
+__all__ = ["WellConfig", "example_wells", "well_to_scenario"]
+
+AnalysisKind = Literal[
+    "simulate", "amplitude_frequency", "energy_vs_preload", "energy_vs_load", "recommend",
+    "full_report",
+]  # fmt: skip
+ANALYSIS_KINDS: tuple[str, ...] = AnalysisKind.__args__
+Fidelity = Literal["paper", "extended"]
+SortKey = Literal["id", "name", "loss", "-loss", "saving", "-saving"]
+
+
+def check_well_config(config: WellConfig) -> WellConfig:
+    """Cross-field checks the field bounds cannot express (nH < n0, belt not slack, ...)."""
+    well_to_scenario(config)
+    return config
+
+
+# ---- wells ---------------------------------------------------------------------------------
+class WellMeta(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    name: str = Field(min_length=1, max_length=200, description="Well name")
+    field: str = Field("", max_length=200, description="Oil field the well belongs to")
+    tags: list[str] = Field(default_factory=list, max_length=50, description="Free tags")
+
+
+class WellCreate(WellMeta):
+    """A new well: name, field, tags and the drive configuration."""
+
+    config: WellConfig
+
+    @model_validator(mode="after")
+    def _consistent(self) -> WellCreate:
+        check_well_config(self.config)
+        return self
+
+
+class WellPatch(BaseModel):
+    """Partial update; ``config`` is merged section by section into the current one."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: str | None = Field(None, min_length=1, max_length=200)
+    field: str | None = Field(None, max_length=200)
+    tags: list[str] | None = Field(None, max_length=50)
+    config: dict[str, Any] | None = None
+
+
+class WellPublic(WellMeta):
+    id: int
+    version: int
+    config: dict[str, Any]
+    created_at: datetime
+    updated_at: datetime
+    loss_percent: float | None = Field(None, description="Latest belt-drive loss [%]")
+    yearly_saving: float | None = Field(None, description="Latest yearly saving [currency/yr]")
+    latest_job_id: str | None = None
+
+
+class WellPage(BaseModel):
+    items: list[WellPublic]
+    next_page_token: str | None = Field(None, description="Opaque; pass as page_token")
+
+
+# ---- analysis options (per kind) -----------------------------------------------------------
+class _Options(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class SimulateOptions(_Options):
+    t_end: float = Field(20.0, gt=0, le=3600, description="Simulated time [s]")
+    fidelity: Fidelity = "extended"
+    method: Literal["rk4", "dop853"] = "rk4"
+    initial: Literal["operating_point", "zero"] = "operating_point"
+    n_out: int = Field(2000, ge=10, le=20000, description="Output samples [-]")
+
+
+class AmplitudeFrequencyOptions(_Options):
+    frequencies: list[float] | None = Field(
+        None, min_length=2, description="Load frequencies ω_f [rad/s]; default a sweep"
+    )
+    f_min: float = Field(1.0, gt=0, le=1e4, description="Lowest load frequency [rad/s]")
+    f_max: float = Field(30.0, gt=0, le=1e4, description="Highest load frequency [rad/s]")
+    n_frequencies: int = Field(30, ge=2, description="Sweep points [-]")
+    fidelity: Fidelity = "paper"
+
+    def frequency_count(self) -> int:
+        return len(self.frequencies) if self.frequencies else self.n_frequencies
+
+
+class EnergyVsPreloadOptions(_Options):
+    preloads: list[float] | None = Field(
+        None, min_length=2, description="Static preloads per belt F0 [N]; default a sweep"
+    )
+    n_preloads: int = Field(15, ge=2, description="Sweep points [-]")
+    fidelity: Fidelity = "extended"
+
+    def preload_count(self) -> int:
+        return len(self.preloads) if self.preloads else self.n_preloads
+
+
+class EnergyVsLoadOptions(_Options):
+    load_values: list[float] | None = Field(
+        None, min_length=2, description="Maximum load torque values M2 [N*m]; default a sweep"
+    )
+    n_loads: int = Field(10, ge=2, le=200, description="Sweep points [-]")
+    fidelity: Fidelity = "extended"
+
+
+class RecommendOptions(_Options):
+    safety_factor: float = Field(1.25, ge=1.0, le=5.0, description="Slip safety factor [-]")
+    tolerance_pp: float = Field(0.1, gt=0, le=10, description="Loss tolerance [percent points]")
+    max_belt_tension: float | None = Field(None, gt=0, le=1e6, description="Belt limit [N]")
+    n_preloads: int = Field(15, ge=2, description="Preloads searched [-]")
+    fidelity: Fidelity = "extended"
+
+
+class FullReportOptions(_Options):
+    simulate: SimulateOptions = Field(default_factory=SimulateOptions)
+    amplitude_frequency: AmplitudeFrequencyOptions = Field(
+        default_factory=AmplitudeFrequencyOptions
+    )
+    energy_vs_preload: EnergyVsPreloadOptions = Field(default_factory=EnergyVsPreloadOptions)
+    energy_vs_load: EnergyVsLoadOptions = Field(default_factory=EnergyVsLoadOptions)
+    recommend: RecommendOptions = Field(default_factory=RecommendOptions)
+
+
+OPTIONS_MODELS: dict[str, type[_Options]] = {
+    "simulate": SimulateOptions,
+    "amplitude_frequency": AmplitudeFrequencyOptions,
+    "energy_vs_preload": EnergyVsPreloadOptions,
+    "energy_vs_load": EnergyVsLoadOptions,
+    "recommend": RecommendOptions,
+    "full_report": FullReportOptions,
+}
+
+
+class AnalysisRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    kind: AnalysisKind
+    options: dict[str, Any] = Field(default_factory=dict, description="Options of the kind")
+
+
+# ---- jobs and batches ------------------------------------------------------------------------
+class JobPublic(BaseModel):
+    id: str
+    kind: str
+    status: Literal["queued", "running", "succeeded", "failed", "cancelled"]
+    progress: float = Field(description="Fraction done [0-1]")
+    message: str
+    attempts: int
+    error: str | None
+    well_id: int | None
+    snapshot_id: int | None
+    parent_id: str | None
+    options: dict[str, Any]
+    cancel_requested: bool
+    created_at: datetime
+    started_at: datetime | None
+    finished_at: datetime | None
+
+
+class JobPage(BaseModel):
+    items: list[JobPublic]
+    next_page_token: str | None = None
+
+
+class ResultPublic(BaseModel):
+    job_id: str
+    kind: str
+    well_id: int | None
+    snapshot_id: int | None
+    inputs: dict[str, Any] = Field(description="The exact well configuration analysed")
+    loss_percent: float | None = Field(None, description="Belt-drive loss [%]")
+    recommended_centre_distance: float | None = Field(None, description="[m]")
+    centre_distance_move: float | None = Field(None, description="Recommended move [m]")
+    yearly_saving: float | None = Field(None, description="[currency/yr]")
+    warnings: list[str]
+    payload: dict[str, Any]
+    created_at: datetime
+
+
+class BatchCreate(BaseModel):
+    """Evaluate stored wells (``well_ids``) or inline ``wells``; one child job per well."""
+
+    model_config = ConfigDict(extra="forbid")
+    well_ids: list[int] | None = Field(None, min_length=1)
+    wells: list[WellCreate] | None = Field(None, min_length=1)
+    analyses: list[AnalysisKind] = Field(default_factory=lambda: ["full_report"], min_length=1)
+    options: dict[str, dict[str, Any]] = Field(
+        default_factory=dict, description="Options per analysis kind"
+    )
+
+    @model_validator(mode="after")
+    def _one_source(self) -> BatchCreate:
+        if (self.well_ids is None) == (self.wells is None):
+            raise ValueError("give exactly one of well_ids and wells")
+        return self
+
+    @property
+    def size(self) -> int:
+        return len(self.well_ids or self.wells or [])
+
+
+class BatchRow(BaseModel):
+    job_id: str
+    well_id: int | None
+    well_name: str
+    kind: str
+    status: str
+    progress: float
+    error: str | None
+    loss_percent: float | None = Field(None, description="[%]")
+    recommended_centre_distance: float | None = Field(None, description="[m]")
+    centre_distance_move: float | None = Field(None, description="[m]")
+    yearly_saving: float | None = Field(None, description="[currency/yr]")
+    warnings: list[str] = Field(default_factory=list)
+
+
+class BatchPublic(BaseModel):
+    id: str
+    status: str
+    progress: float
+    counts: dict[str, int] = Field(description="Child jobs per state")
+    created_at: datetime
+    finished_at: datetime | None
+    rows: list[BatchRow] = Field(description="Per-well state, ranked by yearly saving")
+
+
+class PresetPublic(BaseModel):
+    name: str
+    description: str
+
+
+class PresetsPublic(BaseModel):
+    presets: list[PresetPublic]
+    example_wells: list[dict[str, Any]]
