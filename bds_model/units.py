@@ -1,0 +1,183 @@
+"""Unit conversion at the edges: oilfield units in, SI (and rpm) inside.
+
+One table, :data:`UNITS`, maps every accepted unit symbol to its quantity and its factor to the
+quantity's base unit. Base units are SI except rotational speed, which stays in rpm because
+:class:`bds_model.scenario.Scenario` keeps the motor nameplate speeds in rpm.
+
+Symbols are matched after :func:`normalize_unit`: case is kept (``N`` vs ``n``), the middle dot
+and spaces between factors become ``*``, ``²`` becomes ``^2``, so ``in·lbf``, ``in*lbf``,
+``in lbf`` and ``in-lbf`` are one unit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+INCH = 0.0254  # [m], exact
+FOOT = 12 * INCH  # [m]
+POUND_MASS = 0.45359237  # [kg], exact
+POUND_FORCE = POUND_MASS * 9.80665  # [N], exact by definition of lbf
+HORSEPOWER = 550 * FOOT * POUND_FORCE  # mechanical hp [W] = 745.6999 W
+
+
+@dataclass(frozen=True)
+class UnitInfo:
+    """One accepted unit: its quantity and ``value_in_base = value * factor``."""
+
+    symbol: str
+    quantity: str
+    factor: float
+
+
+# quantity -> base unit symbol (what model_dump and Scenario use)
+BASE_UNITS: dict[str, str] = {
+    "length": "m",
+    "force": "N",
+    "moment": "N*m",
+    "power": "W",
+    "rotational_speed": "rpm",
+    "stroke_rate": "1/s",
+    "velocity": "m/s",
+    "mass": "kg",
+    "inertia": "kg*m^2",
+    "mass_per_length": "kg/m",
+    "modulus": "Pa",
+    "area": "m^2",
+    "frequency": "Hz",
+    "angle": "rad",
+    "time": "s",
+    "dimensionless": "-",
+    "duration_per_year": "h/yr",
+    "price_per_energy": "1/kWh",
+}
+
+_TABLE: list[tuple[str, str, float]] = [
+    # length
+    ("m", "length", 1.0),
+    ("mm", "length", 1e-3),
+    ("cm", "length", 1e-2),
+    ("in", "length", INCH),
+    ("ft", "length", FOOT),
+    # force
+    ("N", "force", 1.0),
+    ("kN", "force", 1e3),
+    ("lbf", "force", POUND_FORCE),
+    ("klbf", "force", 1e3 * POUND_FORCE),
+    # moment (torque)
+    ("N*m", "moment", 1.0),
+    ("kN*m", "moment", 1e3),
+    ("in*lbf", "moment", INCH * POUND_FORCE),
+    ("lbf*in", "moment", INCH * POUND_FORCE),
+    ("kin*lbf", "moment", 1e3 * INCH * POUND_FORCE),
+    ("ft*lbf", "moment", FOOT * POUND_FORCE),
+    ("lbf*ft", "moment", FOOT * POUND_FORCE),
+    # power
+    ("W", "power", 1.0),
+    ("kW", "power", 1e3),
+    ("hp", "power", HORSEPOWER),
+    # rotational speed (base rpm, see module docstring)
+    ("rpm", "rotational_speed", 1.0),
+    ("rad/s", "rotational_speed", 60 / (2 * math.pi)),
+    ("rev/s", "rotational_speed", 60.0),
+    # pumping speed
+    ("1/s", "stroke_rate", 1.0),
+    ("SPM", "stroke_rate", 1 / 60),
+    ("1/min", "stroke_rate", 1 / 60),
+    # belt speed
+    ("m/s", "velocity", 1.0),
+    ("ft/min", "velocity", FOOT / 60),
+    ("ft/s", "velocity", FOOT),
+    # mass
+    ("kg", "mass", 1.0),
+    ("lbm", "mass", POUND_MASS),
+    # rotational inertia
+    ("kg*m^2", "inertia", 1.0),
+    ("lbm*ft^2", "inertia", POUND_MASS * FOOT**2),
+    ("lbm*in^2", "inertia", POUND_MASS * INCH**2),
+    # mass per length
+    ("kg/m", "mass_per_length", 1.0),
+    ("lbm/ft", "mass_per_length", POUND_MASS / FOOT),
+    # modulus
+    ("Pa", "modulus", 1.0),
+    ("MPa", "modulus", 1e6),
+    ("GPa", "modulus", 1e9),
+    ("psi", "modulus", POUND_FORCE / INCH**2),
+    # area
+    ("m^2", "area", 1.0),
+    ("mm^2", "area", 1e-6),
+    ("in^2", "area", INCH**2),
+    # frequency
+    ("Hz", "frequency", 1.0),
+    # angle
+    ("rad", "angle", 1.0),
+    ("deg", "angle", math.pi / 180),
+    # time
+    ("s", "time", 1.0),
+    ("ms", "time", 1e-3),
+    ("h", "time", 3600.0),
+    # plain numbers, running hours and prices carry no conversion
+    ("-", "dimensionless", 1.0),
+    ("h/yr", "duration_per_year", 1.0),
+    ("1/kWh", "price_per_energy", 1.0),
+]
+
+UNITS: dict[str, UnitInfo] = {sym: UnitInfo(sym, qty, f) for sym, qty, f in _TABLE}
+
+
+def normalize_unit(symbol: str) -> str:
+    """Canonical spelling of a unit symbol (``in·lbf`` → ``in*lbf``, ``kg·m²`` → ``kg*m^2``)."""
+    text = str(symbol).strip()
+    for old, new in (("·", "*"), ("⋅", "*"), ("²", "^2"), (" ", "*"), ("-lbf", "*lbf")):
+        text = text.replace(old, new)
+    aliases = {"Nm": "N*m", "N.m": "N*m", "spm": "SPM", "strokes/min": "SPM", "HP": "hp"}
+    return aliases.get(text, text)
+
+
+def unit_info(symbol: str, quantity: str | None = None) -> UnitInfo:
+    """Look up a unit; with ``quantity`` also check that it measures that quantity."""
+    info = UNITS.get(normalize_unit(symbol))
+    if info is None:
+        accepted = units_for(quantity) if quantity else sorted(UNITS)
+        raise ValueError(f"unknown unit {symbol!r}; accepted units: {', '.join(accepted)}")
+    if quantity is not None and info.quantity != quantity:
+        raise ValueError(
+            f"unit {symbol!r} measures {info.quantity.replace('_', ' ')}, not "
+            f"{quantity.replace('_', ' ')}; accepted units: {', '.join(units_for(quantity))}"
+        )
+    return info
+
+
+def units_for(quantity: str) -> list[str]:
+    """Accepted unit symbols of one quantity, base unit first."""
+    if quantity not in BASE_UNITS:
+        raise ValueError(f"unknown quantity {quantity!r}; known: {sorted(BASE_UNITS)}")
+    symbols = [info.symbol for info in UNITS.values() if info.quantity == quantity]
+    base = BASE_UNITS[quantity]
+    return [base] + [s for s in symbols if s != base]
+
+
+def to_si(value, unit: str, quantity: str | None = None):
+    """``value`` given in ``unit`` expressed in the base unit of its quantity.
+
+    Parameters
+    ----------
+    value : float or array_like
+        Number(s) in ``unit`` [unit].
+    unit : str
+        Unit symbol from :data:`UNITS` (any spelling :func:`normalize_unit` accepts).
+    quantity : str, optional
+        Expected quantity (``"length"``, ``"force"``...); a unit of another quantity is an error.
+    """
+    factor = unit_info(unit, quantity).factor
+    if isinstance(value, (list, tuple)):
+        return [float(v) * factor for v in value]
+    return value * factor
+
+
+def from_si(value, unit: str, quantity: str | None = None):
+    """Inverse of :func:`to_si`: a base-unit value expressed in ``unit``."""
+    factor = unit_info(unit, quantity).factor
+    if isinstance(value, (list, tuple)):
+        return [float(v) / factor for v in value]
+    return value / factor
