@@ -101,7 +101,7 @@ def slip_angle_brentq(abs_s, F0, EA, span, R1, R2, mu, phi1):
         phi1,
         args=(abs_s, F0, EA, span, R1, R2, mu),
         xtol=1e-15,
-        rtol=4 * 2.2e-16,
+        rtol=1e-15,
     )
 
 

@@ -92,33 +92,39 @@ N_DIAG = 16
 STATUS_OK, STATUS_NONFINITE, STATUS_SLIDING_FAILURE = 0, 1, 2
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True)
 def slip_angle_kernel(abs_s, F0, EA, span, R1, R2, mu, phi1, guess):
-    """Monotone Newton for α (see :func:`bds_model.belt.slip_angle`); returns (α, capped)."""
+    """Monotone Newton for α (see :func:`bds_model.belt.slip_angle`).
+
+    Returns (α, capped, e^{μα}); the exponential is reused by the Eq. 13 terms.
+    """
     if abs_s == 0.0:
-        return 0.0, False
-    g_cap = 2.0 * F0 * math.tanh(mu * phi1 / 2.0) - EA * abs_s * (
+        return 0.0, False, 1.0
+    e_cap = math.exp(mu * phi1)
+    g_cap = 2.0 * F0 * (e_cap - 1.0) / (e_cap + 1.0) - EA * abs_s * (
         1.0 / (span + phi1 * R2) + 1.0 / (span + phi1 * R1)
     )
     if g_cap < 0.0:
-        return phi1, True
+        return phi1, True, e_cap
     alpha = min(max(guess, 0.0), phi1)
+    e = 1.0
     for _ in range(60):
-        th = math.tanh(mu * alpha / 2.0)
+        e = math.exp(mu * alpha)
+        th = (e - 1.0) / (e + 1.0)  # tanh(μα/2)
         a2 = 1.0 / (span + alpha * R2)
         a1 = 1.0 / (span + alpha * R1)
         g = 2.0 * F0 * th - EA * abs_s * (a2 + a1)
         dg = F0 * mu * (1.0 - th * th) + EA * abs_s * (R2 * a2 * a2 + R1 * a1 * a1)
-        step = g / dg
-        new = alpha - step
+        new = alpha - g / dg
         if new < 0.0:
             new = 0.0
         elif new > phi1:
             new = phi1
-        if abs(new - alpha) <= 1e-14 * (1.0 + alpha):
-            return new, False
+        # quadratic convergence: after a step below 1e-8 the error is ~1e-16 (rounding)
+        if abs(new - alpha) <= 1e-8 * (1.0 + alpha):
+            return new, False, math.exp(mu * new)
         alpha = new
-    return alpha, False
+    return alpha, False, math.exp(mu * alpha)
 
 
 @njit(cache=True)
@@ -173,7 +179,7 @@ def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag)
         sliding = True
         du = 0.0
     s = u + p[P_GAMMA] * du
-    alpha, capped = slip_angle_kernel(
+    alpha, capped, e_mu_alpha = slip_angle_kernel(
         abs(s), F0, EA, span, R1, R2, p[P_MU], p[P_PHI1], alpha_guess[0]
     )
     alpha_guess[0] = alpha
@@ -187,14 +193,11 @@ def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag)
     F1 = z * F0 + Fe * K1 / k_total
     F2 = z * F0 - Fe * K2 / k_total
 
-    # elastic part of the force: f(u) with the stiffness at stretch u (no damping)
-    if p[P_GAMMA] == 0.0 or du == 0.0:
-        f_elastic = Fe
-    else:
-        alpha_u, _ = slip_angle_kernel(abs(u), F0, EA, span, R1, R2, p[P_MU], p[P_PHI1], alpha)
-        f_elastic = z * EA * (1.0 / (span + alpha_u * R2) + 1.0 / (span + alpha_u * R1)) * u
-        if p[P_GROSS_SLIP] > 0.0 and abs(f_elastic) > fe_max:
-            f_elastic = _sign(f_elastic) * fe_max
+    # elastic part of the force, at the same stiffness: the damping power is then exactly the
+    # Kelvin-Voigt (C1' + C2') u̇² of MODEL.md §8.2 (less what the friction cap clips off)
+    f_elastic = k_total * u
+    if p[P_GROSS_SLIP] > 0.0 and abs(f_elastic) > fe_max:
+        f_elastic = _sign(f_elastic) * fe_max
 
     # motor (Eq. 14, Kloss)
     d = p[P_OMEGA0] - omega1
@@ -221,10 +224,9 @@ def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag)
     Q1f = 0.0
     Q2f = 0.0
     if p[P_FRICTION_TERMS] > 0.0:
-        mu = p[P_MU]
-        q = F1 * (math.exp(-mu * alpha) - 1.0) / (alpha * R1 + span) + F2 * (
-            math.exp(mu * alpha) - 1.0
-        ) / (alpha * R2 + span)
+        q = F1 * (1.0 / e_mu_alpha - 1.0) / (alpha * R1 + span) + F2 * (e_mu_alpha - 1.0) / (
+            alpha * R2 + span
+        )
         Q1f = R1 * q
         Q2f = -R2 * q
 

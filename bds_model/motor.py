@@ -57,7 +57,8 @@ def kloss_constants(P_H: float, n0: float, nH: float, lambda_k: float) -> KlossC
     Notes
     -----
     Eq. 14: ω0 = 2π n0/60, S_H = (n0 − nH)/n0, S_m = S_H(λk + √(λk² − 1)),
-    M_H = 9550 P_H[kW]/nH = P_H[W]/(2π nH/60) (9550 ≈ 60000/2π).
+    M_H = 9550 P_H[kW]/nH, the paper's constant (60000/2π = 9549.3 would differ by 0.007 %;
+    9550 keeps Table 1's M_H = 143.18 N·m).
     """
     P_H = check_positive("P_H", P_H, "W")
     n0 = check_positive("n0", n0, "rpm")
@@ -70,7 +71,7 @@ def kloss_constants(P_H: float, n0: float, nH: float, lambda_k: float) -> KlossC
             f"critical slip S_m = {slip_max:.3f} >= 1 from nH = {nH:g} rpm and "
             f"lambda_k = {lambda_k:g}: raise nH or lower lambda_k"
         )
-    torque_rated = P_H / (2 * math.pi * nH / 60)
+    torque_rated = 9550.0 * (P_H / 1000.0) / nH
     return KlossConstants(2 * math.pi * n0 / 60, slip_rated, slip_max, torque_rated, lambda_k)
 
 

@@ -114,8 +114,8 @@ class Scenario:
             )
             if lowest <= 0:
                 raise ValueError("crank_inertia must stay positive over the whole crank turn")
-        self.motor  # validates the Kloss constants (critical slip < 1)
-        self.centre_distance  # validates that the belt fits the pulleys
+        _ = self.motor  # validates the Kloss constants (critical slip < 1)
+        _ = self.centre_distance  # validates that the belt fits the pulleys
 
     # ---- derived quantities -------------------------------------------------------------
     @property
@@ -175,12 +175,16 @@ class Scenario:
         Giving both ``a`` and ``F0`` is accepted only when they agree to 1 µm in ``a``.
         """
         overrides = dict(overrides)
-        unknown = set(overrides) - set(PARAMETER_BOUNDS) - {
-            "a",
-            "crank_load",
-            "crank_inertia",
-            "name",
-        }
+        unknown = (
+            set(overrides)
+            - set(PARAMETER_BOUNDS)
+            - {
+                "a",
+                "crank_load",
+                "crank_inertia",
+                "name",
+            }
+        )
         if unknown:
             raise ValueError(
                 f"unknown parameter(s) {sorted(unknown)}; known: {sorted(PARAMETER_BOUNDS)} and a"

@@ -1,0 +1,57 @@
+"""Slip angle, stiffness and tensions (Eq. 3–6, 11) and the compiled copy of the solver."""
+
+import math
+
+import numpy as np
+import pytest
+
+from bds_model import belt, dynamics
+
+F0, EA, Z, SPAN, R1, R2, MU = 2000.0, 3.1e5, 3, 1.1048, 0.086, 0.3175, 0.6
+PHI1 = 2.7285
+
+
+@pytest.mark.parametrize("s", [1e-9, 1e-6, 1e-4, 5e-4, 1e-3, 1.5e-3])
+def test_newton_equals_brentq_and_the_root_satisfies_eq4(s):
+    alpha, capped = belt.slip_angle(s, F0, EA, SPAN, R1, R2, MU, PHI1)
+    assert not capped
+    ref = belt.slip_angle_brentq(s, F0, EA, SPAN, R1, R2, MU, PHI1)
+    assert alpha == pytest.approx(ref, rel=1e-12, abs=1e-15)
+    st = belt.belt_state(s, F0, EA, Z, SPAN, R1, R2, MU, PHI1)
+    # Eq. 4 at the root: Fe = 2 z F0 tanh(μα/2) (totals over z belts)
+    assert st.Fe == pytest.approx(2 * Z * F0 * math.tanh(MU * alpha / 2), rel=1e-12)
+    assert st.F1 - st.F2 == pytest.approx(st.Fe, rel=1e-12)
+
+
+def test_cap_beyond_the_transmissible_tension():
+    u_max = belt.stretch_at_max_tension(F0, EA, Z, SPAN, R1, R2, MU, PHI1)
+    fe_max = belt.max_effective_tension(F0, Z, MU, PHI1)
+    below = belt.belt_state(0.999 * u_max, F0, EA, Z, SPAN, R1, R2, MU, PHI1)
+    above = belt.belt_state(1.001 * u_max, F0, EA, Z, SPAN, R1, R2, MU, PHI1)
+    assert not below.capped and below.Fe < fe_max
+    assert above.capped and above.alpha == PHI1
+    at = belt.belt_state(u_max, F0, EA, Z, SPAN, R1, R2, MU, PHI1)
+    assert at.Fe == pytest.approx(fe_max, rel=1e-9)
+
+
+def test_stiffness_falls_as_slip_angle_grows():
+    # Eq. 5 corrected: the spans lengthen by αR, so K falls with α (paper Fig. 8d)
+    stiff = [belt.belt_state(s, F0, EA, Z, SPAN, R1, R2, MU, PHI1) for s in (1e-6, 1e-4, 1e-3)]
+    assert stiff[0].K1 > stiff[1].K1 > stiff[2].K1
+    assert stiff[0].K1 == pytest.approx(Z * EA / SPAN, rel=1e-3)
+
+
+def test_reverse_flow_is_symmetric():
+    fwd = belt.belt_state(5e-4, F0, EA, Z, SPAN, R1, R2, MU, PHI1)
+    rev = belt.belt_state(-5e-4, F0, EA, Z, SPAN, R1, R2, MU, PHI1)
+    assert rev.alpha == fwd.alpha and rev.Fe == -fwd.Fe
+
+
+@pytest.mark.parametrize("s", [0.0, 1e-7, 3e-4, 1.2e-3, 5e-3])
+@pytest.mark.parametrize("guess", [0.0, 0.5, PHI1])
+def test_compiled_solver_matches_reference_from_any_warm_start(s, guess):
+    ref, capped = belt.slip_angle(s, F0, EA, SPAN, R1, R2, MU, PHI1)
+    alpha, kcapped, e = dynamics.slip_angle_kernel(s, F0, EA, SPAN, R1, R2, MU, PHI1, guess)
+    assert kcapped == capped
+    assert alpha == pytest.approx(ref, rel=1e-12, abs=1e-15)
+    assert e == pytest.approx(np.exp(MU * alpha), rel=1e-14)
