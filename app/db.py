@@ -40,3 +40,35 @@ def get_session(request: Request) -> Iterator[Session]:
     """FastAPI dependency: one session per request on the app's engine."""
     with Session(request.app.state.engine) as session:
         yield session
+
+
+# ---- migrations -------------------------------------------------------------------------------
+ALEMBIC_INI = Path(__file__).resolve().parents[1] / "alembic.ini"
+
+
+def alembic_config(url: str):
+    """Alembic configuration of the repository's ``migrations/`` bound to ``url``."""
+    from alembic.config import Config
+
+    config = Config(str(ALEMBIC_INI))
+    config.set_main_option("sqlalchemy.url", url.replace("%", "%%"))
+    config.attributes["configure_logger"] = False
+    return config
+
+
+def migrate(url: str, revision: str = "head") -> None:
+    """Upgrade the database at ``url`` to ``revision`` (creates the SQLite file if needed)."""
+    from alembic import command
+
+    make_engine(url).dispose()  # creates the data directory of a SQLite file
+    command.upgrade(alembic_config(url), revision)
+
+
+def is_migrated(engine: Engine) -> bool:
+    """The database is at the newest migration."""
+    from alembic.runtime.migration import MigrationContext
+    from alembic.script import ScriptDirectory
+
+    head = ScriptDirectory.from_config(alembic_config(str(engine.url))).get_current_head()
+    with engine.connect() as connection:
+        return MigrationContext.configure(connection).get_current_revision() == head

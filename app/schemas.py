@@ -9,7 +9,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 # The one switch point: replace by `from bds_model.well import ...` when bds_model.well lands.
 from app._well_placeholder import WellConfig, example_wells, well_to_scenario
@@ -44,10 +44,10 @@ class WellCreate(WellMeta):
 
     config: WellConfig
 
-    @model_validator(mode="after")
-    def _consistent(self) -> WellCreate:
-        check_well_config(self.config)
-        return self
+    @field_validator("config")
+    @classmethod
+    def _consistent(cls, config: WellConfig) -> WellConfig:
+        return check_well_config(config)
 
 
 class WellPatch(BaseModel):

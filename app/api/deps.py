@@ -1,0 +1,121 @@
+"""Dependencies shared by the routes: session, settings, bearer token, idempotent POSTs."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import secrets
+from collections.abc import Callable
+from typing import Annotated
+
+from fastapi import Depends, Header, Request
+from fastapi.encoders import jsonable_encoder
+from fastapi.responses import JSONResponse
+from sqlalchemy.exc import IntegrityError
+from sqlmodel import Session
+
+from app.config import Settings
+from app.db import get_session
+from app.models import IdempotencyRecord
+from app.problems import Problem
+
+SessionDep = Annotated[Session, Depends(get_session)]
+SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
+
+
+def get_settings(request: Request) -> Settings:
+    return request.app.state.settings
+
+
+SettingsDep = Annotated[Settings, Depends(get_settings)]
+
+
+def require_token(request: Request, settings: SettingsDep) -> None:
+    """Mutating requests need ``Authorization: Bearer <BDS_API_TOKEN>`` when a token is set."""
+    if settings.api_token is None or request.method in SAFE_METHODS:
+        return
+    scheme, _, given = request.headers.get("authorization", "").partition(" ")
+    expected = settings.api_token.get_secret_value()
+    if scheme.lower() != "bearer" or not secrets.compare_digest(given.encode(), expected.encode()):
+        raise Problem(
+            401,
+            "this endpoint needs 'Authorization: Bearer <token>' (BDS_API_TOKEN)",
+            headers={"WWW-Authenticate": "Bearer"},
+        )
+
+
+IdempotencyKey = Annotated[
+    str | None,
+    Header(
+        alias="Idempotency-Key",
+        max_length=200,
+        description="Retry-safe POST: a replay returns the first response",
+    ),
+]
+
+
+def body_hash(body) -> str:
+    """A stable hash of a request body (pydantic model, plain data or bytes)."""
+    if isinstance(body, bytes):
+        return hashlib.sha256(body).hexdigest()
+    data = body.model_dump(mode="json") if hasattr(body, "model_dump") else jsonable_encoder(body)
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def idempotent(
+    request: Request,
+    session: Session,
+    key: str | None,
+    request_hash: str,
+    produce: Callable[[], tuple[int, dict, str | None]],
+) -> JSONResponse:
+    """Run ``produce`` (-> status, body, location) once per key; it must not commit.
+
+    The record is committed in the same transaction as ``produce``'s rows, so a replay can
+    never see a key without its job. Same key, other body: 422.
+    """
+    scope = f"{request.method} {request.url.path}"
+    if key is not None:
+        replay = _replay(session, key, scope, request_hash)
+        if replay is not None:
+            return replay
+    status, body, location = produce()
+    body = jsonable_encoder(body)
+    if key is not None:
+        session.add(
+            IdempotencyRecord(
+                key=key,
+                scope=scope,
+                request_hash=request_hash,
+                status_code=status,
+                body=body,
+                location=location,
+            )
+        )
+    try:
+        session.commit()
+    except IntegrityError:  # a concurrent request with the same key won the race
+        session.rollback()
+        replay = _replay(session, key, scope, request_hash)
+        if replay is None:
+            raise
+        return replay
+    return JSONResponse(body, status_code=status, headers=_location(location))
+
+
+def _replay(session: Session, key: str, scope: str, request_hash: str) -> JSONResponse | None:
+    record = session.get(IdempotencyRecord, (key, scope))
+    if record is None:
+        return None
+    if record.request_hash != request_hash:
+        raise Problem(
+            422,
+            f"Idempotency-Key {key!r} was already used with a different request body",
+            title="Idempotency key reused",
+        )
+    headers = {**_location(record.location), "Idempotent-Replayed": "true"}
+    return JSONResponse(record.body, status_code=record.status_code, headers=headers)
+
+
+def _location(location: str | None) -> dict[str, str]:
+    return {"Location": location} if location else {}

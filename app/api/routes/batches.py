@@ -1,0 +1,167 @@
+"""Batches: one child job per well and analysis; status with a summary ranked by yearly saving."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+from fastapi import APIRouter, Request, Response
+from fastapi.responses import PlainTextResponse
+from sqlmodel import Session, col, select
+
+from app.api.deps import IdempotencyKey, SessionDep, SettingsDep, body_hash, idempotent
+from app.api.routes.analyses import validated_options
+from app.api.routes.jobs import get_job
+from app.jobs import queue
+from app.models import Job, Result, Well, WellSnapshot
+from app.problems import Problem, field_error
+from app.schemas import BatchCreate, BatchPublic, BatchRow
+
+router = APIRouter(prefix="/batches", tags=["batches"])
+
+SUMMARY_COLUMNS = (
+    "rank", "well_id", "well_name", "kind", "status", "loss_percent",
+    "recommended_centre_distance", "centre_distance_move", "yearly_saving", "job_id", "error",
+)  # fmt: skip
+
+
+def _snapshots(session: Session, body: BatchCreate) -> list[WellSnapshot]:
+    if body.wells is not None:
+        return [
+            queue.inline_snapshot(session, w.name, w.config.model_dump(mode="json"))
+            for w in body.wells
+        ]
+    wells = {w.id: w for w in session.exec(select(Well).where(col(Well.id).in_(body.well_ids)))}
+    missing = [
+        field_error(["body", "well_ids", i], f"well {well_id} does not exist", "not_found")
+        for i, well_id in enumerate(body.well_ids)
+        if well_id not in wells
+    ]
+    if missing:
+        raise Problem(422, "unknown wells in well_ids", title="Validation failed", errors=missing)
+    return [queue.snapshot_of(session, wells[well_id]) for well_id in body.well_ids]
+
+
+@router.post("", status_code=202, response_model=BatchPublic, summary="Queue a batch of wells")
+def create_batch(
+    body: BatchCreate,
+    request: Request,
+    session: SessionDep,
+    settings: SettingsDep,
+    idempotency_key: IdempotencyKey = None,
+):
+    if body.size > settings.max_batch_size:
+        source = "wells" if body.wells is not None else "well_ids"
+        error = field_error(
+            ["body", source], f"{body.size} wells exceed the limit {settings.max_batch_size}",
+            "limit_exceeded", allowed_range=f"[1, {settings.max_batch_size}]", unit="-",
+        )  # fmt: skip
+        raise Problem(422, "batch too large", title="Validation failed", errors=[error])
+    options = {
+        kind: validated_options(kind, body.options.get(kind, {}), settings,
+                                ("body", "options", kind))
+        for kind in body.analyses
+    }  # fmt: skip
+
+    def produce():
+        snapshots = _snapshots(session, body)
+        parent = queue.enqueue(
+            session, queue.BATCH_KIND, None, {"analyses": list(body.analyses), "size": body.size},
+            max_attempts=1,
+        )  # fmt: skip
+        for snapshot in snapshots:
+            for kind in body.analyses:
+                queue.enqueue(
+                    session, kind, snapshot, options[kind],
+                    max_attempts=settings.max_attempts, parent_id=parent.id,
+                )  # fmt: skip
+        return 202, batch_view(session, parent), f"/api/v1/batches/{parent.id}"
+
+    return idempotent(request, session, idempotency_key, body_hash(body), produce)
+
+
+def _get_batch(session: Session, batch_id: str) -> Job:
+    job = get_job(session, batch_id)
+    if job.kind != queue.BATCH_KIND:
+        raise Problem(404, f"job {batch_id} is not a batch")
+    return job
+
+
+def _ranking_key(row: BatchRow):
+    # Largest saving first; wells without a figure last, then by loss (largest first).
+    saving = row.yearly_saving
+    loss = row.loss_percent
+    return (saving is None, -(saving or 0.0), loss is None, -(loss or 0.0), row.well_name)
+
+
+def batch_view(session: Session, batch: Job) -> dict:
+    children = session.exec(
+        select(Job, WellSnapshot, Result)
+        .join(WellSnapshot, col(WellSnapshot.id) == col(Job.snapshot_id))
+        .outerjoin(Result, col(Result.job_id) == col(Job.id))
+        .where(Job.parent_id == batch.id)
+    ).all()
+    rows, counts = [], {}
+    for job, snapshot, result in children:
+        counts[job.status] = counts.get(job.status, 0) + 1
+        figures = {}
+        if result is not None:
+            figures = {
+                "loss_percent": result.loss_percent,
+                "recommended_centre_distance": result.recommended_centre_distance,
+                "centre_distance_move": result.centre_distance_move,
+                "yearly_saving": result.yearly_saving,
+                "warnings": result.warnings,
+            }
+        rows.append(
+            BatchRow(
+                job_id=job.id,
+                well_id=snapshot.well_id,
+                well_name=snapshot.name,
+                kind=job.kind,
+                status=job.status,
+                progress=job.progress,
+                error=job.error,
+                **figures,
+            )  # fmt: skip
+        )
+    rows.sort(key=_ranking_key)
+    return BatchPublic(
+        id=batch.id,
+        status=batch.status,
+        progress=batch.progress,
+        counts=counts,
+        created_at=batch.created_at,
+        finished_at=batch.finished_at,
+        rows=rows,
+    ).model_dump(mode="json")
+
+
+@router.get("/{batch_id}", response_model=BatchPublic, summary="Batch status and summary")
+def read_batch(batch_id: str, session: SessionDep) -> dict:
+    return batch_view(session, _get_batch(session, batch_id))
+
+
+@router.get(
+    "/{batch_id}/summary.csv",
+    response_class=PlainTextResponse,
+    summary="Summary table as CSV, ranked by yearly saving",
+)
+def batch_summary_csv(batch_id: str, session: SessionDep) -> Response:
+    view = batch_view(session, _get_batch(session, batch_id))
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(SUMMARY_COLUMNS)
+    for rank, row in enumerate(view["rows"], start=1):
+        row = {**row, "rank": rank}
+        writer.writerow(["" if row.get(c) is None else row.get(c) for c in SUMMARY_COLUMNS])
+    headers = {"Content-Disposition": f'attachment; filename="batch-{batch_id}.csv"'}
+    return Response(out.getvalue(), media_type="text/csv; charset=utf-8", headers=headers)
+
+
+@router.delete("/{batch_id}", status_code=202, response_model=BatchPublic, summary="Cancel")
+def cancel_batch(batch_id: str, session: SessionDep) -> dict:
+    batch = _get_batch(session, batch_id)
+    queue.request_cancel(session, batch)
+    session.refresh(batch)
+    return batch_view(session, batch)

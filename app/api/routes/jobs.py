@@ -1,0 +1,134 @@
+"""Jobs: list and status, result, cancel (DELETE) and server-sent progress events."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+from collections.abc import AsyncIterator
+from typing import Annotated
+
+from fastapi import APIRouter, Query, Request
+from fastapi.responses import StreamingResponse
+from sqlalchemy.engine import Engine
+from sqlmodel import Session, col, select
+
+from app.api.deps import SessionDep
+from app.api.paging import Order, decode_token, encode_token
+from app.jobs import queue
+from app.models import TERMINAL_STATES, Job, Result, WellSnapshot
+from app.problems import Problem
+from app.schemas import JobPage, JobPublic, ResultPublic
+
+router = APIRouter(prefix="/jobs", tags=["jobs"])
+
+# Newest first; created_at ties broken by id.
+_NEWEST_FIRST = Order("created", col(Job.created_at), col(Job.id), descending=True)
+SSE_POLL_SECONDS = 0.25
+
+
+def job_public(job: Job) -> dict:
+    return JobPublic.model_validate(job, from_attributes=True).model_dump(mode="json")
+
+
+def get_job(session: Session, job_id: str) -> Job:
+    job = session.get(Job, job_id)
+    if job is None:
+        raise Problem(404, f"job {job_id} does not exist")
+    return job
+
+
+@router.get("", response_model=JobPage, summary="List jobs, newest first")
+def list_jobs(
+    session: SessionDep,
+    status: str | None = None,
+    kind: str | None = None,
+    well_id: int | None = None,
+    parent_id: str | None = None,
+    page_size: Annotated[int, Query(ge=1, le=500)] = 50,
+    page_token: str | None = None,
+) -> dict:
+    filters = {"status": status, "kind": kind, "well_id": well_id, "parent_id": parent_id}
+    query = select(Job)
+    for name, value in filters.items():
+        if value is not None:
+            query = query.where(getattr(Job, name) == value)
+    if page_token:
+        created, job_id = decode_token(page_token, _NEWEST_FIRST, filters)
+        query = query.where(_NEWEST_FIRST.after(_parse_time(created), job_id))
+    rows = session.exec(query.order_by(*_NEWEST_FIRST.order_by()).limit(page_size + 1)).all()
+    items = rows[:page_size]
+    token = None
+    if len(rows) > page_size:
+        key = [items[-1].created_at.isoformat(), items[-1].id]
+        token = encode_token(_NEWEST_FIRST, filters, key)
+    return {"items": [job_public(j) for j in items], "next_page_token": token}
+
+
+def _parse_time(text: str):
+    from datetime import datetime
+
+    try:
+        return datetime.fromisoformat(text)
+    except (TypeError, ValueError):
+        raise Problem(400, "page_token is not valid for this query") from None
+
+
+@router.get("/{job_id}", response_model=JobPublic, summary="Job status")
+def read_job(job_id: str, session: SessionDep) -> dict:
+    return job_public(get_job(session, job_id))
+
+
+@router.delete("/{job_id}", status_code=202, response_model=JobPublic, summary="Cancel a job")
+def cancel_job(job_id: str, session: SessionDep) -> dict:
+    """Queued jobs are cancelled at once; running ones stop at their next progress step."""
+    job = get_job(session, job_id)
+    queue.request_cancel(session, job)
+    session.refresh(job)
+    return job_public(job)
+
+
+def get_result(session: Session, job: Job) -> Result:
+    result = session.exec(select(Result).where(Result.job_id == job.id)).first()
+    if result is None:
+        detail = f"job {job.id} has no result (status {job.status})"
+        raise Problem(409 if job.status not in TERMINAL_STATES else 404, detail)
+    return result
+
+
+@router.get("/{job_id}/result", response_model=ResultPublic, summary="A finished job's result")
+def read_result(job_id: str, session: SessionDep) -> dict:
+    result = get_result(session, get_job(session, job_id))
+    snapshot = session.get(WellSnapshot, result.snapshot_id) if result.snapshot_id else None
+    data = result.model_dump()
+    data["inputs"] = snapshot.config if snapshot else {}
+    return ResultPublic.model_validate(data).model_dump(mode="json")
+
+
+@router.get(
+    "/{job_id}/events",
+    summary="Server-sent events: `progress` on every change, then one `end`",
+    response_class=StreamingResponse,
+)
+async def job_events(job_id: str, request: Request, session: SessionDep) -> StreamingResponse:
+    get_job(session, job_id)
+    stream = _progress_events(request, request.app.state.engine, job_id)
+    headers = {"Cache-Control": "no-cache", "X-Accel-Buffering": "no"}
+    return StreamingResponse(stream, media_type="text/event-stream", headers=headers)
+
+
+async def _progress_events(request: Request, engine: Engine, job_id: str) -> AsyncIterator[str]:
+    last = None
+    while not await request.is_disconnected():
+        status = await asyncio.to_thread(_read_status, engine, job_id)
+        if status != last:
+            last = status
+            yield f"event: progress\ndata: {json.dumps(status)}\n\n"
+        if status["status"] in TERMINAL_STATES:
+            yield f"event: end\ndata: {json.dumps(status)}\n\n"
+            return
+        await asyncio.sleep(SSE_POLL_SECONDS)
+
+
+def _read_status(engine: Engine, job_id: str) -> dict:
+    with Session(engine) as session:
+        return job_public(get_job(session, job_id))

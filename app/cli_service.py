@@ -1,0 +1,90 @@
+"""Service commands: ``bds serve`` (migrate, seed, coordinator + web server), ``migrate``,
+``worker`` (the coordinator alone)."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import signal
+import threading
+
+from app.config import Settings
+
+
+def register(subparsers) -> None:
+    serve = subparsers.add_parser("serve", help="run the web service (migrates first)")
+    serve.add_argument("--host", help="bind address (BDS_HOST, default 127.0.0.1)")
+    serve.add_argument("--port", type=int, help="port (BDS_PORT, default 8000)")
+    serve.add_argument("--no-worker", action="store_true", help="do not embed the coordinator")
+    serve.set_defaults(func=serve_command)
+
+    migrate = subparsers.add_parser("migrate", help="apply the database migrations")
+    migrate.add_argument("--revision", default="head", help="target revision (default head)")
+    migrate.set_defaults(func=migrate_command)
+
+    worker = subparsers.add_parser("worker", help="run the job coordinator without the web server")
+    worker.set_defaults(func=worker_command)
+
+
+def _settings(args: argparse.Namespace) -> Settings:
+    overrides = {}
+    if getattr(args, "host", None):
+        overrides["host"] = args.host
+    if getattr(args, "port", None) is not None:
+        overrides["port"] = args.port
+    if getattr(args, "no_worker", False):
+        overrides["embed_worker"] = False
+    return Settings(**overrides)
+
+
+def migrate_command(args: argparse.Namespace) -> int:
+    from app.db import migrate
+
+    settings = _settings(args)
+    migrate(settings.resolved_database_url, args.revision)
+    print(f"database at {args.revision}: {settings.resolved_database_url}")
+    return 0
+
+
+def serve_command(args: argparse.Namespace) -> int:
+    import uvicorn
+
+    from app.db import make_engine, migrate
+    from app.main import create_app
+    from app.seed import load_examples
+
+    settings = _settings(args)
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
+    migrate(settings.resolved_database_url)
+    if settings.load_examples:
+        engine = make_engine(settings.resolved_database_url)
+        added = load_examples(engine)
+        engine.dispose()
+        if added:
+            print(f"loaded {added} example wells")
+    app = create_app(settings)
+    print(f"bds-energy at {settings.base_url}/  (API {settings.base_url}/api/v1/docs)", flush=True)
+    # uvicorn turns SIGINT/SIGTERM into a graceful shutdown; the lifespan stops the coordinator.
+    uvicorn.run(app, host=settings.host, port=settings.port, log_level="info")
+    return 0
+
+
+def worker_command(args: argparse.Namespace) -> int:
+    from app.db import is_migrated, make_engine
+    from app.jobs.coordinator import Coordinator
+
+    settings = _settings(args)
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
+    engine = make_engine(settings.resolved_database_url)
+    if not is_migrated(engine):
+        raise ValueError("the database is not migrated; run `bds migrate` first")
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+    coordinator = Coordinator(engine, settings)
+    coordinator.start()
+    print(f"coordinator {coordinator.owner} running ({settings.executor}, {settings.workers})")
+    stop.wait()
+    coordinator.stop()
+    engine.dispose()
+    return 0

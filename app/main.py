@@ -1,0 +1,88 @@
+"""The FastAPI application factory; the lifespan starts and stops the embedded coordinator."""
+
+from __future__ import annotations
+
+import importlib.util
+from collections.abc import Mapping
+from contextlib import asynccontextmanager
+from pathlib import Path
+
+import plotly
+from fastapi import FastAPI
+from fastapi.responses import FileResponse
+from fastapi.staticfiles import StaticFiles
+
+from app import problems
+from app.api.main import api_router
+from app.api.routes import health
+from app.config import Settings
+from app.db import make_engine
+from app.jobs.coordinator import Coordinator
+from app.jobs.tasks import Task
+from app.limits import BodySizeLimit
+
+API_PREFIX = "/api/v1"
+STATIC_DIR = Path(__file__).resolve().parents[1] / "static"
+PLOTLY_JS = Path(plotly.__file__).parent / "package_data" / "plotly.min.js"
+
+
+def create_app(
+    settings: Settings | None = None,
+    *,
+    run_coordinator: bool | None = None,
+    tasks: Mapping[str, Task] | None = None,
+) -> FastAPI:
+    """The service for ``settings``; the schema must be migrated (``bds migrate``) beforehand.
+
+    ``run_coordinator`` defaults to ``settings.embed_worker``; ``tasks`` replaces the task
+    registry (tests register fakes).
+    """
+    settings = settings or Settings()
+    embed = settings.embed_worker if run_coordinator is None else run_coordinator
+    engine = make_engine(settings.resolved_database_url)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI):
+        coordinator = app.state.coordinator
+        if coordinator is not None:
+            coordinator.start()
+        try:
+            yield
+        finally:
+            if coordinator is not None:
+                coordinator.stop()
+            engine.dispose()
+
+    app = FastAPI(
+        title="bds-energy",
+        version="1",
+        summary="V-belt drive energy analysis of beam pumping units",
+        openapi_url=f"{API_PREFIX}/openapi.json",
+        docs_url=f"{API_PREFIX}/docs",
+        redoc_url=None,
+        lifespan=lifespan,
+    )
+    app.state.settings = settings
+    app.state.engine = engine
+    app.state.coordinator = Coordinator(engine, settings, tasks=tasks) if embed else None
+    app.add_middleware(BodySizeLimit, max_bytes=settings.max_request_body)
+    problems.install(app)
+    app.include_router(health.router)
+    app.include_router(api_router, prefix=API_PREFIX)
+    _mount_browser(app)
+    return app
+
+
+def _mount_browser(app: FastAPI) -> None:
+    """Static files, the local plotly.js and, once it exists, the pages router."""
+
+    @app.get("/static/vendor/plotly.min.js", include_in_schema=False)
+    def plotly_js() -> FileResponse:
+        return FileResponse(PLOTLY_JS, media_type="text/javascript")
+
+    if STATIC_DIR.is_dir():
+        app.mount("/static", StaticFiles(directory=STATIC_DIR), name="static")
+    if importlib.util.find_spec("app.pages") is not None:
+        from app import pages
+
+        app.include_router(pages.router)
