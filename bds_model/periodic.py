@@ -922,8 +922,8 @@ def continue_periodic_branch(
     )
     if not ok:
         raise RuntimeError(f"no periodic orbit found from y0 at param_start = {start:g}")
-    points = [(x, phi)]
     t = _tangent(A, None, direction)
+    points = [(x, phi, t)]
     h, complete, message = float(ds), False, f"max_points = {max_points} reached"
     while len(points) < max_points:
         x_pred = x + h * t
@@ -940,13 +940,13 @@ def continue_periodic_branch(
             bound = hi if lam > hi else lo
             guess = x + (bound - x[-1]) / (lam - x[-1]) * (x_new - x)
             guess[-1] = bound
-            xb, _, phi_b, _, ok = _correct(problem, guess, None, tol, max_iter)
+            xb, A_b, phi_b, _, ok = _correct(problem, guess, None, tol, max_iter)
             if ok:
-                points.append((xb, phi_b))
+                points.append((xb, phi_b, _tangent(A_b, t, direction)))
             complete = ok
             message = f"left the interval at {bound:g}" if ok else f"no orbit at bound {bound:g}"
             break
-        points.append((x_new, phi_new))
+        points.append((x_new, phi_new, t_new))
         x, t = x_new, t_new
         if iterations <= 3:
             h = min(1.5 * h, ds_max)
@@ -955,16 +955,18 @@ def continue_periodic_branch(
 
 def _branch_from_points(problem: _BranchProblem, points, measure, n_samples, complete, message):
     measure = half_peak_to_peak if measure is None else measure
-    lam = np.array([x[-1] for x, _ in points])
-    states = np.array([problem.state(x) for x, _ in points])
-    multipliers = np.array([_multipliers(problem.condition, phi) for _, phi in points])
+    x_points = np.array([x for x, _, _ in points])
+    lam = x_points[:, -1]
+    states = np.array([problem.state(x) for x in x_points])
+    multipliers = np.array([_multipliers(problem.condition, phi) for _, phi, _ in points])
     periods, amplitudes = [], []
     for value, state in zip(lam, states, strict=True):
         p, T, _ = problem.at(value)
         t, orbit = problem.integrator.samples(state, T, p, n_samples)
         periods.append(T)
         amplitudes.append(np.asarray(measure(t, orbit), float))
-    bifurcations = detect_bifurcations(lam, multipliers)
+    tangents = np.array([t for _, _, t in points])
+    bifurcations = _refine_folds(detect_bifurcations(lam, multipliers), x_points, tangents)
     return Branch(
         parameter=lam,
         states=states,
@@ -978,3 +980,34 @@ def _branch_from_points(problem: _BranchProblem, points, measure, n_samples, com
         complete=complete,
         message=message,
     )
+
+
+def _refine_folds(bifurcations, x_points, tangents) -> tuple[Bifurcation, ...]:
+    """Replace the linear fold estimate by the extremum of a cubic Hermite λ(s).
+
+    λ is extremal at a fold, so both bracketing points lie on the same side of it and linear
+    interpolation is off by about the curvature times the step squared. The Hermite cubic
+    through (s, λ, dλ/ds) at both points (dλ/ds from the unit tangents, s the chord length)
+    has its extremum at the fold up to a fourth-order error.
+    """
+    refined = []
+    for b in bifurcations:
+        i = b.index
+        h = float(np.linalg.norm(x_points[i + 1] - x_points[i]))
+        l0, l1 = x_points[i, -1], x_points[i + 1, -1]
+        m0, m1 = h * tangents[i, -1], h * tangents[i + 1, -1]
+        if b.kind == "fold" and m0 * m1 < 0.0:
+            # p'(u) = a u² + b u + c on u in [0, 1]; p'(0) = m0 and p'(1) = m1 differ in sign.
+            roots = np.roots([6 * (l0 - l1) + 3 * (m0 + m1), 6 * (l1 - l0) - 4 * m0 - 2 * m1, m0])
+            u = [r.real for r in roots if abs(r.imag) < 1e-12 and 0.0 <= r.real <= 1.0]
+            if u:
+                u0 = u[0]
+                value = (
+                    (2 * u0**3 - 3 * u0**2 + 1) * l0
+                    + (u0**3 - 2 * u0**2 + u0) * m0
+                    + (-2 * u0**3 + 3 * u0**2) * l1
+                    + (u0**3 - u0**2) * m1
+                )
+                b = Bifurcation("fold", float(value), i)
+        refined.append(b)
+    return tuple(refined)
