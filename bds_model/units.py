@@ -1,8 +1,8 @@
 """Unit conversion at the edges: oilfield units in, SI (and rpm) inside.
 
-One table, :data:`UNITS`, maps every accepted unit symbol to its quantity and its factor to the
-quantity's base unit. Base units are SI except rotational speed, which stays in rpm because
-:class:`bds_model.scenario.Scenario` keeps the motor nameplate speeds in rpm.
+One table, :data:`UNITS` (quantity → symbol → factor), gives every accepted unit symbol its
+factor to the quantity's base unit. Base units are SI except rotational speed, which stays in
+rpm because :class:`bds_model.scenario.Scenario` keeps the motor nameplate speeds in rpm.
 
 Symbols are matched after :func:`normalize_unit`: case is kept (``N`` vs ``n``), the middle dot
 and spaces between factors become ``*``, ``²`` becomes ``^2``, so ``in·lbf``, ``in*lbf``,
@@ -45,6 +45,7 @@ BASE_UNITS: dict[str, str] = {
     "modulus": "Pa",
     "area": "m^2",
     "frequency": "Hz",
+    "angular_frequency": "rad/s",
     "angle": "rad",
     "time": "s",
     "dimensionless": "-",
@@ -109,6 +110,9 @@ _TABLE: list[tuple[str, str, float]] = [
     ("in^2", "area", INCH**2),
     # frequency
     ("Hz", "frequency", 1.0),
+    # angular frequency (synthetic load ω_f)
+    ("rad/s", "angular_frequency", 1.0),
+    ("rpm", "angular_frequency", 2 * math.pi / 60),
     # angle
     ("rad", "angle", 1.0),
     ("deg", "angle", math.pi / 180),
@@ -122,7 +126,9 @@ _TABLE: list[tuple[str, str, float]] = [
     ("1/kWh", "price_per_energy", 1.0),
 ]
 
-UNITS: dict[str, UnitInfo] = {sym: UnitInfo(sym, qty, f) for sym, qty, f in _TABLE}
+UNITS: dict[str, dict[str, UnitInfo]] = {}
+for _symbol, _quantity, _factor in _TABLE:
+    UNITS.setdefault(_quantity, {})[_symbol] = UnitInfo(_symbol, _quantity, _factor)
 
 
 def normalize_unit(symbol: str) -> str:
@@ -135,26 +141,37 @@ def normalize_unit(symbol: str) -> str:
 
 
 def unit_info(symbol: str, quantity: str | None = None) -> UnitInfo:
-    """Look up a unit; with ``quantity`` also check that it measures that quantity."""
-    info = UNITS.get(normalize_unit(symbol))
-    if info is None:
-        accepted = units_for(quantity) if quantity else sorted(UNITS)
-        raise ValueError(f"unknown unit {symbol!r}; accepted units: {', '.join(accepted)}")
-    if quantity is not None and info.quantity != quantity:
+    """Look up a unit; with ``quantity`` also check that it measures that quantity.
+
+    A symbol shared by two quantities (``rad/s``, ``rpm``) needs ``quantity``.
+    """
+    if quantity is not None and quantity not in UNITS:
+        raise ValueError(f"unknown quantity {quantity!r}; known: {sorted(UNITS)}")
+    key = normalize_unit(symbol)
+    matches = [units[key] for units in UNITS.values() if key in units]
+    if quantity is not None:
+        if key in UNITS[quantity]:
+            return UNITS[quantity][key]
+        if matches:
+            raise ValueError(
+                f"unit {symbol!r} measures {matches[0].quantity.replace('_', ' ')}, not "
+                f"{quantity.replace('_', ' ')}; accepted units: {', '.join(units_for(quantity))}"
+            )
         raise ValueError(
-            f"unit {symbol!r} measures {info.quantity.replace('_', ' ')}, not "
-            f"{quantity.replace('_', ' ')}; accepted units: {', '.join(units_for(quantity))}"
+            f"unknown unit {symbol!r} for {quantity.replace('_', ' ')}; accepted units: "
+            f"{', '.join(units_for(quantity))}"
         )
-    return info
+    if len(matches) != 1:
+        raise ValueError(f"unit {symbol!r} is unknown or ambiguous without a quantity")
+    return matches[0]
 
 
 def units_for(quantity: str) -> list[str]:
     """Accepted unit symbols of one quantity, base unit first."""
     if quantity not in BASE_UNITS:
         raise ValueError(f"unknown quantity {quantity!r}; known: {sorted(BASE_UNITS)}")
-    symbols = [info.symbol for info in UNITS.values() if info.quantity == quantity]
     base = BASE_UNITS[quantity]
-    return [base] + [s for s in symbols if s != base]
+    return [base] + [s for s in UNITS[quantity] if s != base]
 
 
 def to_si(value, unit: str, quantity: str | None = None):
