@@ -1,0 +1,56 @@
+"""Fixtures of the service tests: per-test SQLite file, settings, app and httpx client."""
+
+from __future__ import annotations
+
+import pytest
+from fastapi.testclient import TestClient
+
+from app.config import Settings
+from app.db import make_engine, migrate
+from app.main import create_app
+
+
+def service_settings(tmp_path, **overrides) -> Settings:
+    values = dict(
+        data_dir=tmp_path,
+        executor="inline",
+        workers=2,
+        poll_interval=0.02,
+        lease_seconds=5.0,
+        load_examples=False,
+    )
+    return Settings(**{**values, **overrides})
+
+
+@pytest.fixture
+def settings(tmp_path) -> Settings:
+    settings = service_settings(tmp_path)
+    migrate(settings.resolved_database_url)
+    return settings
+
+
+@pytest.fixture
+def engine(settings):
+    engine = make_engine(settings.resolved_database_url)
+    yield engine
+    engine.dispose()
+
+
+@pytest.fixture
+def client(settings):
+    """A client of an app whose coordinator runs in the background (inline executor)."""
+    with TestClient(create_app(settings)) as client:
+        yield client
+
+
+@pytest.fixture
+def api_only(settings):
+    """A client of an app without a coordinator: jobs stay queued."""
+    with TestClient(create_app(settings, run_coordinator=False)) as client:
+        yield client
+
+
+def well_body(name: str = "W-1", **sections) -> dict:
+    """A valid well creation body; ``sections`` override config sections, e.g. drive={...}."""
+    config = {"name": name, **{k: dict(v) for k, v in sections.items()}}
+    return {"name": name, "field": "North", "tags": ["test"], "config": config}

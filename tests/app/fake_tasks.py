@@ -1,0 +1,62 @@
+"""Task functions registered by the job-machinery tests (importable by worker processes)."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+from app.jobs import tasks
+
+
+def sum_of_squares(well_config: dict, options: dict, progress) -> dict:
+    """Σ k² for k < n in ``steps`` chunks, reporting progress after each chunk."""
+    n, steps = int(options.get("n", 1000)), int(options.get("steps", 4))
+    total = 0
+    for step in range(steps):
+        total += sum(k * k for k in range(step * n // steps, (step + 1) * n // steps))
+        progress((step + 1) / steps, f"chunk {step + 1} of {steps}")
+    return {"kind": "sum_of_squares", "summary": tasks.summary(), "total": total}
+
+
+def failing(well_config: dict, options: dict, progress) -> dict:
+    raise ValueError(f"drive.D1 = {well_config['drive']['D1']} m is not a catalogue size")
+
+
+def crashing(well_config: dict, options: dict, progress) -> dict:
+    """Kill the worker process; with ``marker`` only on the first attempt."""
+    marker = options.get("marker")
+    if marker is None or not Path(marker).exists():
+        if marker is not None:
+            Path(marker).write_text("crashed once")
+        os._exit(3)
+    return {"kind": "crashing", "summary": tasks.summary(), "survived": True}
+
+
+def slow(well_config: dict, options: dict, progress) -> dict:
+    """Sleep in short steps for ``seconds`` [s], checking for cancellation between steps."""
+    deadline = time.monotonic() + float(options.get("seconds", 30))
+    while time.monotonic() < deadline:
+        progress(0.5, "sleeping")
+        time.sleep(0.02)
+    return {"kind": "slow", "summary": tasks.summary()}
+
+
+def report_with_saving(well_config: dict, options: dict, progress) -> dict:
+    """A short real simulation; yearly saving = the loss power priced over the year."""
+    payload = tasks.simulate(well_config, {"t_end": 1.0, "n_out": 50}, progress)
+    loss = payload["summary"]["loss_percent"]
+    economics = well_config["economics"]
+    loss_kw = payload["energy"]["P_loss"] / 1000.0
+    saving = loss_kw * economics["hours_per_year"] * economics["price_per_kwh"]
+    payload["kind"] = "full_report"
+    payload["summary"] = tasks.summary(loss_percent=loss, yearly_saving=saving)
+    return payload
+
+
+FAKES = {
+    "sum_of_squares": sum_of_squares,
+    "failing": failing,
+    "crashing": crashing,
+    "slow": slow,
+}

@@ -1,0 +1,104 @@
+"""The process executor: real worker processes, a worker crash, cancellation, a real task."""
+
+from __future__ import annotations
+
+import time
+
+import fake_tasks
+import pytest
+from conftest import service_settings
+from sqlmodel import Session, select
+
+from app.db import make_engine, migrate
+from app.jobs import queue
+from app.jobs.coordinator import Coordinator
+from app.jobs.tasks import TASKS
+from app.models import Job, Result, Well
+from app.schemas import WellConfig
+
+
+@pytest.fixture(scope="module")
+def process_setup(tmp_path_factory):
+    """One process pool for the module: worker start-up is the slow part."""
+    settings = service_settings(
+        tmp_path_factory.mktemp("proc"), executor="process", workers=2, max_attempts=2
+    )
+    migrate(settings.resolved_database_url)
+    engine = make_engine(settings.resolved_database_url)
+    coordinator = Coordinator(engine, settings, tasks={**TASKS, **fake_tasks.FAKES})
+    coordinator.start(background=False)
+    yield engine, coordinator
+    coordinator.stop(grace=0)
+    engine.dispose()
+
+
+def _run(engine, coordinator, kind, options=None, config=None) -> Job:
+    with Session(engine) as session:
+        well = Well(name="W", config=config or WellConfig().model_dump(mode="json"))
+        session.add(well)
+        session.flush()
+        snapshot = queue.snapshot_of(session, well)
+        job = queue.enqueue(session, kind, snapshot, options or {}, max_attempts=2)
+        session.commit()
+        job_id = job.id
+    coordinator.run_until_idle(timeout=120)
+    with Session(engine) as session:
+        return session.get(Job, job_id)
+
+
+def _result(engine, job_id) -> Result:
+    with Session(engine) as session:
+        return session.exec(select(Result).where(Result.job_id == job_id)).one()
+
+
+def test_real_simulation_in_a_worker_process_matches_in_process(process_setup):
+    engine, coordinator = process_setup
+    options = {"t_end": 1.0, "n_out": 50}
+    job = _run(engine, coordinator, "simulate", options)
+    assert job.status == "succeeded", job.error
+    config = WellConfig().model_dump(mode="json")
+    local = TASKS["simulate"](config, options, lambda fraction, message="": None)
+    remote = _result(engine, job.id).payload
+    # Same compiled kernel, same inputs: bit-identical in another process.
+    assert remote["summary"]["loss_percent"] == local["summary"]["loss_percent"]
+    assert remote["series"]["omega2"] == local["series"]["omega2"]
+
+
+def test_a_crashed_worker_is_replaced_and_the_job_retried(process_setup, tmp_path):
+    engine, coordinator = process_setup
+    job = _run(engine, coordinator, "crashing", {"marker": str(tmp_path / "marker")})
+    assert (job.status, job.attempts) == ("succeeded", 2)
+    assert _result(engine, job.id).payload["survived"] is True
+    # The restarted pool still works.
+    assert _run(engine, coordinator, "sum_of_squares", {"n": 10}).status == "succeeded"
+
+
+def test_a_job_crashing_every_time_fails_after_max_attempts(process_setup):
+    engine, coordinator = process_setup
+    job = _run(engine, coordinator, "crashing")
+    assert (job.status, job.attempts) == ("failed", 2)
+    assert "crashed on all 2 attempts" in job.error
+
+
+def test_cancel_reaches_a_worker_process(process_setup):
+    engine, coordinator = process_setup
+    with Session(engine) as session:
+        well = Well(name="W", config=WellConfig().model_dump(mode="json"))
+        session.add(well)
+        session.flush()
+        job = queue.enqueue(
+            session, "slow", queue.snapshot_of(session, well), {"seconds": 60}, max_attempts=2
+        )
+        session.commit()
+        job_id = job.id
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:  # until the worker reports it is inside the task
+        coordinator.step()
+        with Session(engine) as session:
+            if session.get(Job, job_id).message == "sleeping":
+                queue.request_cancel(session, session.get(Job, job_id))
+                break
+        time.sleep(0.02)
+    coordinator.run_until_idle(timeout=20)  # far below the task's 60 s
+    with Session(engine) as session:
+        assert session.get(Job, job_id).status == "cancelled"
