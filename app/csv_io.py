@@ -13,7 +13,8 @@ from collections.abc import Iterable
 
 from pydantic import ValidationError
 
-from app.schemas import WellConfig, WellCreate, example_wells
+from app.problems import validation_errors
+from app.schemas import WellCreate, example_wells
 
 META_COLUMNS = ("name", "field", "tags")
 
@@ -41,10 +42,12 @@ def unflatten(flat: dict[str, object]) -> dict:
     return nested
 
 
-def config_columns() -> list[str]:
-    """The config columns, in the schema's order (from a default configuration)."""
-    template = example_wells()[0].model_dump(mode="json")
-    return [c for c in flatten(template) if c not in META_COLUMNS]
+def _columns(flat_rows: list[dict]) -> list[str]:
+    """Config columns in order of first appearance (load kinds differ in their columns)."""
+    seen: dict[str, None] = {}
+    for flat in flat_rows:
+        seen.update(dict.fromkeys(k for k in flat if k not in META_COLUMNS))
+    return list(seen)
 
 
 def _cell(value) -> str:
@@ -55,30 +58,26 @@ def _cell(value) -> str:
     return str(value)
 
 
-def wells_to_csv(wells: Iterable[dict]) -> str:
-    """CSV text of wells given as ``{"name", "field", "tags", "config"}`` dicts."""
-    columns = config_columns()
+def wells_to_csv(configs: Iterable[dict]) -> str:
+    """CSV text of well configurations (``WellConfig`` dumps)."""
+    flat_rows = [flatten(config) for config in configs]
+    columns = _columns(flat_rows)
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow([*META_COLUMNS, *columns])
-    for well in wells:
-        flat = flatten(well["config"])
-        meta = [well["name"], well.get("field", ""), ";".join(well.get("tags", []))]
+    for flat in flat_rows:
+        meta = [flat.get("name", ""), flat.get("field", ""), ";".join(flat.get("tags") or [])]
         writer.writerow([*meta, *(_cell(flat.get(c)) for c in columns)])
     return out.getvalue()
 
 
 def template_csv() -> str:
     """Header plus the example wells, as a starting point for an import."""
-    rows = [
-        {"name": getattr(c, "name", f"well-{i}"), "field": "", "tags": [], "config": c.model_dump()}
-        for i, c in enumerate(example_wells(), start=1)
-    ]
-    return wells_to_csv(rows)
+    return wells_to_csv(config.model_dump(mode="json") for config in example_wells())
 
 
 class CsvImportError(ValueError):
-    """Rows that failed validation; ``errors`` has pydantic-style entries with the row number."""
+    """Rows that failed validation; ``errors`` has pydantic-style entries with the line."""
 
     def __init__(self, errors: list[dict]):
         super().__init__(f"{len(errors)} invalid cell(s)")
@@ -96,18 +95,16 @@ def _parse_cell(text: str):
 
 
 def _row_to_well(row: dict[str, str]) -> WellCreate:
-    config_cells = {
+    cells = {
         k: _parse_cell(v)
         for k, v in row.items()
-        if k not in META_COLUMNS and k is not None and v is not None and v.strip()
+        if k is not None and k not in META_COLUMNS and v is not None and v.strip()
     }
-    config = unflatten(config_cells)
-    if "name" in WellConfig.model_fields:
-        config["name"] = row.get("name", "")
-    tags = [t.strip() for t in (row.get("tags") or "").split(";") if t.strip()]
-    return WellCreate(
-        name=row.get("name") or "", field=row.get("field") or "", tags=tags, config=config
-    )
+    config = unflatten(cells)
+    config["name"] = row.get("name") or ""
+    config["field"] = row.get("field") or ""
+    config["tags"] = [t.strip() for t in (row.get("tags") or "").split(";") if t.strip()]
+    return WellCreate.model_validate(config)
 
 
 def csv_to_wells(text: str) -> list[WellCreate]:
@@ -120,15 +117,9 @@ def csv_to_wells(text: str) -> list[WellCreate]:
         try:
             wells.append(_row_to_well(row))
         except ValidationError as exc:
-            for error in exc.errors():
-                column = ".".join(str(p) for p in error["loc"] if p != "config")
-                errors.append(
-                    {
-                        "loc": ["body", f"line {line}", column],
-                        "msg": error["msg"],
-                        "type": error["type"],
-                    }
-                )
+            for entry in validation_errors(exc.errors()):
+                column = ".".join(str(p) for p in entry["loc"])
+                errors.append({**entry, "loc": ["body", f"line {line}", column]})
     if errors:
         raise CsvImportError(errors)
     return wells

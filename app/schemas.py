@@ -1,7 +1,8 @@
 """API schemas: Create/Update/Public models and per-kind analysis options.
 
-The well configuration schema is ``bds_model.well.WellConfig``; this module is the one place
-that imports it, so the rest of the service writes ``from app.schemas import WellConfig``.
+The well configuration schema is ``bds_model.well.WellConfig`` (name, field and tags
+included); this module is the one place that imports it, so the rest of the service writes
+``from app.schemas import WellConfig``.
 """
 
 from __future__ import annotations
@@ -9,10 +10,9 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-# The one switch point: replace by `from bds_model.well import ...` when bds_model.well lands.
-from app._well_placeholder import WellConfig, example_wells, well_to_scenario
+from bds_model.well import WellConfig, example_wells, well_to_scenario
 
 __all__ = ["WellConfig", "example_wells", "well_to_scenario"]
 
@@ -32,38 +32,22 @@ def check_well_config(config: WellConfig) -> WellConfig:
 
 
 # ---- wells ---------------------------------------------------------------------------------
-class WellMeta(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    name: str = Field(min_length=1, max_length=200, description="Well name")
-    field: str = Field("", max_length=200, description="Oil field the well belongs to")
-    tags: list[str] = Field(default_factory=list, max_length=50, description="Free tags")
+class WellCreate(WellConfig):
+    """A well: its whole configuration; it must also convert to a valid simulation input."""
+
+    @model_validator(mode="after")
+    def _simulatable(self) -> WellCreate:
+        check_well_config(self)
+        return self
 
 
-class WellCreate(WellMeta):
-    """A new well: name, field, tags and the drive configuration."""
-
-    config: WellConfig
-
-    @field_validator("config")
-    @classmethod
-    def _consistent(cls, config: WellConfig) -> WellConfig:
-        return check_well_config(config)
-
-
-class WellPatch(BaseModel):
-    """Partial update; ``config`` is merged section by section into the current one."""
-
-    model_config = ConfigDict(extra="forbid")
-    name: str | None = Field(None, min_length=1, max_length=200)
-    field: str | None = Field(None, max_length=200)
-    tags: list[str] | None = Field(None, max_length=50)
-    config: dict[str, Any] | None = None
-
-
-class WellPublic(WellMeta):
+class WellPublic(BaseModel):
     id: int
-    version: int
-    config: dict[str, Any]
+    name: str
+    field: str
+    tags: list[str]
+    version: int = Field(description="Increases on every change")
+    config: dict[str, Any] = Field(description="The WellConfig, SI units")
     created_at: datetime
     updated_at: datetime
     loss_percent: float | None = Field(None, description="Latest belt-drive loss [%]")
@@ -82,7 +66,10 @@ class _Options(BaseModel):
 
 
 class SimulateOptions(_Options):
-    t_end: float = Field(20.0, gt=0, le=3600, description="Simulated time [s]")
+    t_end: float | None = Field(
+        None, gt=0, le=3600, description="Simulated time [s]; default `periods` load periods"
+    )
+    periods: float = Field(2.0, ge=1, le=100, description="Load periods when t_end is unset [-]")
     fidelity: Fidelity = "extended"
     method: Literal["rk4", "dop853"] = "rk4"
     initial: Literal["operating_point", "zero"] = "operating_point"

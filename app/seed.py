@@ -16,12 +16,12 @@ def load_examples(engine: Engine) -> int:
             return 0
         wells = [
             Well(
-                name=getattr(config, "name", f"example-{i}"),
-                field="examples",
-                tags=["example"],
+                name=config.name,
+                field=config.field,
+                tags=config.tags,
                 config=config.model_dump(mode="json"),
             )
-            for i, config in enumerate(example_wells(), start=1)
+            for config in example_wells()
         ]
         session.add_all(wells)
         session.commit()

@@ -22,6 +22,10 @@ import numpy as np
 import bds_model
 from app.schemas import OPTIONS_MODELS, WellConfig, well_to_scenario
 
+# Motor slip makes the crank turn slower than nominal: simulate a little more than the periods
+# asked for, so the energy balance sees that many whole periods.
+PERIOD_MARGIN = 0.1  # [load periods]
+
 Progress = Callable[[float, str], None]
 Task = Callable[[dict, dict, Progress], dict]
 
@@ -93,7 +97,7 @@ def simulate(well_config: dict, options: dict, progress: Progress) -> dict:
     progress(0.05, "simulating")
     result = bds_model.simulate(
         scenario,
-        opts.t_end,
+        opts.t_end or (opts.periods + PERIOD_MARGIN) * scenario.load_period,
         fidelity=opts.fidelity,
         method=opts.method,
         initial=opts.initial,
@@ -168,15 +172,15 @@ def recommend(well_config: dict, options: dict, progress: Progress) -> dict:
     opts = _options("recommend", options)
     config = WellConfig.model_validate(well_config)
     scenario = well_to_scenario(config)
-    economics = getattr(config, "economics", None)
+    economics = config.economics
     recommendation = bds_model.recommend_centre_distance(
         scenario,
         safety_factor=opts.safety_factor,
         tolerance_pp=opts.tolerance_pp,
         max_belt_tension=opts.max_belt_tension,
         current_centre_distance=scenario.centre_distance,
-        hours_per_year=getattr(economics, "hours_per_year", 8000),
-        price_per_kwh=getattr(economics, "price_per_kwh", None),
+        hours_per_year=economics.running_hours_per_year,
+        price_per_kwh=economics.electricity_price_per_kwh,
         progress=lambda fraction, message="": progress(fraction, message or "searching preload"),
     )
     data = plain(recommendation)

@@ -50,7 +50,9 @@ def api_only(settings):
         yield client
 
 
-def well_body(name: str = "W-1", **sections) -> dict:
-    """A valid well creation body; ``sections`` override config sections, e.g. drive={...}."""
-    config = {"name": name, **{k: dict(v) for k, v in sections.items()}}
-    return {"name": name, "field": "North", "tags": ["test"], "config": config}
+def well_body(name: str = "W-1", **overrides) -> dict:
+    """A valid well body: the first example well renamed; ``overrides`` replace sections."""
+    from app.schemas import example_wells
+
+    body = example_wells()[0].model_dump(mode="json")
+    return {**body, "name": name, "field": "North", "tags": ["test"], **overrides}

@@ -20,7 +20,8 @@ def sum_of_squares(well_config: dict, options: dict, progress) -> dict:
 
 
 def failing(well_config: dict, options: dict, progress) -> dict:
-    raise ValueError(f"drive.D1 = {well_config['drive']['D1']} m is not a catalogue size")
+    diameter = well_config["drive"]["motor_sheave_diameter"]
+    raise ValueError(f"drive.motor_sheave_diameter = {diameter:.4f} m is not a catalogue size")
 
 
 def crashing(well_config: dict, options: dict, progress) -> dict:
@@ -44,11 +45,11 @@ def slow(well_config: dict, options: dict, progress) -> dict:
 
 def report_with_saving(well_config: dict, options: dict, progress) -> dict:
     """A short real simulation; yearly saving = the loss power priced over the year."""
-    payload = tasks.simulate(well_config, {"t_end": 1.0, "n_out": 50}, progress)
+    payload = tasks.simulate(well_config, {"periods": 1.0, "n_out": 50}, progress)
     loss = payload["summary"]["loss_percent"]
     economics = well_config["economics"]
     loss_kw = payload["energy"]["P_loss"] / 1000.0
-    saving = loss_kw * economics["hours_per_year"] * economics["price_per_kwh"]
+    saving = loss_kw * economics["running_hours_per_year"] * economics["electricity_price_per_kwh"]
     payload["kind"] = "full_report"
     payload["summary"] = tasks.summary(loss_percent=loss, yearly_saving=saving)
     return payload

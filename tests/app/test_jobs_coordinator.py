@@ -13,9 +13,9 @@ from sqlmodel import Session, select
 from app.jobs import queue
 from app.jobs.coordinator import Coordinator
 from app.models import Job, Result, Well, utcnow
-from app.schemas import WellConfig
+from app.schemas import example_wells
 
-CONFIG = WellConfig().model_dump(mode="json")
+CONFIG = example_wells()[0].model_dump(mode="json")
 
 
 def _enqueue(engine, kind: str, options: dict | None = None, **job_fields) -> str:
@@ -65,7 +65,7 @@ def test_an_exception_fails_the_job_with_a_readable_error_and_no_retry(engine, c
     coordinator.run_until_idle(timeout=20)
     job = _job(engine, job_id)
     assert job.status == "failed" and job.attempts == 1
-    assert job.error == "ValueError: drive.D1 = 0.172 m is not a catalogue size"
+    assert job.error == "ValueError: drive.motor_sheave_diameter = 0.3048 m is not a catalogue size"
     assert _results(engine, job_id) == []
 
 

@@ -14,7 +14,7 @@ from app.jobs import queue
 from app.jobs.coordinator import Coordinator
 from app.jobs.tasks import TASKS
 from app.models import Job, Result, Well
-from app.schemas import WellConfig
+from app.schemas import example_wells
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +34,7 @@ def process_setup(tmp_path_factory):
 
 def _run(engine, coordinator, kind, options=None, config=None) -> Job:
     with Session(engine) as session:
-        well = Well(name="W", config=config or WellConfig().model_dump(mode="json"))
+        well = Well(name="W", config=config or example_wells()[0].model_dump(mode="json"))
         session.add(well)
         session.flush()
         snapshot = queue.snapshot_of(session, well)
@@ -53,10 +53,10 @@ def _result(engine, job_id) -> Result:
 
 def test_real_simulation_in_a_worker_process_matches_in_process(process_setup):
     engine, coordinator = process_setup
-    options = {"t_end": 1.0, "n_out": 50}
+    options = {"periods": 1.0, "n_out": 50}
     job = _run(engine, coordinator, "simulate", options)
     assert job.status == "succeeded", job.error
-    config = WellConfig().model_dump(mode="json")
+    config = example_wells()[0].model_dump(mode="json")
     local = TASKS["simulate"](config, options, lambda fraction, message="": None)
     remote = _result(engine, job.id).payload
     # Same compiled kernel, same inputs: bit-identical in another process.
@@ -83,7 +83,7 @@ def test_a_job_crashing_every_time_fails_after_max_attempts(process_setup):
 def test_cancel_reaches_a_worker_process(process_setup):
     engine, coordinator = process_setup
     with Session(engine) as session:
-        well = Well(name="W", config=WellConfig().model_dump(mode="json"))
+        well = Well(name="W", config=example_wells()[0].model_dump(mode="json"))
         session.add(well)
         session.flush()
         job = queue.enqueue(

@@ -36,7 +36,7 @@ def _limit_errors(kind: str, model, settings: Settings, loc: tuple) -> list[dict
     sections = vars(model) if kind == "full_report" else {kind: model}
     prefix = (lambda name: (*loc, name)) if kind == "full_report" else (lambda name: loc)
     checks = (
-        ("simulate", "t_end", lambda m: m.t_end, settings.max_simulated_time, "s"),
+        ("simulate", "t_end", lambda m: m.t_end or 0.0, settings.max_simulated_time, "s"),
         ("amplitude_frequency", "frequencies", lambda m: m.frequency_count(),
          settings.max_frequencies, ""),
         ("energy_vs_preload", "preloads", lambda m: m.preload_count(), settings.max_preloads, ""),

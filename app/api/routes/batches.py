@@ -28,8 +28,7 @@ SUMMARY_COLUMNS = (
 def _snapshots(session: Session, body: BatchCreate) -> list[WellSnapshot]:
     if body.wells is not None:
         return [
-            queue.inline_snapshot(session, w.name, w.config.model_dump(mode="json"))
-            for w in body.wells
+            queue.inline_snapshot(session, w.name, w.model_dump(mode="json")) for w in body.wells
         ]
     wells = {w.id: w for w in session.exec(select(Well).where(col(Well.id).in_(body.well_ids)))}
     missing = [

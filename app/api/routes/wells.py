@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
-from fastapi import APIRouter, Query, Request, Response
+from fastapi import APIRouter, Body, Query, Request, Response
 from fastapi.responses import PlainTextResponse
 from pydantic import ValidationError
 from sqlmodel import Session, String, cast, col, select
@@ -16,12 +16,9 @@ from app.models import Well, utcnow
 from app.problems import Problem, validation_errors
 from app.schemas import (
     SortKey,
-    WellConfig,
     WellCreate,
     WellPage,
-    WellPatch,
     WellPublic,
-    check_well_config,
 )
 
 router = APIRouter(prefix="/wells", tags=["wells"])
@@ -107,11 +104,12 @@ def create_well(
 
 
 def _stored(body: WellCreate) -> dict:
+    """Table values: the whole configuration plus its name, field and tags for filtering."""
     return {
         "name": body.name,
         "field": body.field,
         "tags": body.tags,
-        "config": body.config.model_dump(mode="json"),
+        "config": body.model_dump(mode="json"),
     }
 
 
@@ -129,9 +127,7 @@ def export_csv(
     tag: str | None = None,
 ) -> Response:
     wells = session.exec(_filtered(select(Well), name, field, tag).order_by(col(Well.id))).all()
-    text = wells_to_csv(
-        {"name": w.name, "field": w.field, "tags": w.tags, "config": w.config} for w in wells
-    )
+    text = wells_to_csv(w.config for w in wells)
     headers = {"Content-Disposition": 'attachment; filename="wells.csv"'}
     return Response(text, media_type=CSV_MEDIA, headers=headers)
 
@@ -190,32 +186,41 @@ def replace_well(well_id: int, body: WellCreate, session: SessionDep) -> dict:
     return _save(session, get_well(session, well_id), _stored(body))
 
 
-@router.patch("/{well_id}", response_model=WellPublic, summary="Update part of a well")
-def patch_well(well_id: int, body: WellPatch, session: SessionDep) -> dict:
+@router.patch(
+    "/{well_id}",
+    response_model=WellPublic,
+    summary="Update part of a well (JSON merge patch of the configuration, RFC 7396)",
+)
+def patch_well(
+    well_id: int,
+    session: SessionDep,
+    patch: Annotated[dict[str, Any], Body(description="Partial WellConfig; null resets")],
+) -> dict:
     well = get_well(session, well_id)
-    values = body.model_dump(exclude_unset=True, exclude={"config"})
-    if body.config is not None:
-        values["config"] = _merged_config(well.config, body.config)
-    return _save(session, well, values)
+    return _save(session, well, _stored(_validated(merge_patch(well.config, patch))))
 
 
-def _merged_config(current: dict, patch: dict) -> dict:
-    """``patch`` merged section by section into ``current``, then validated as a whole."""
-    merged = {**current}
+def merge_patch(target, patch):
+    """RFC 7396: objects merge recursively, ``null`` removes the member, anything else replaces."""
+    if not isinstance(patch, dict):
+        return patch
+    merged = dict(target) if isinstance(target, dict) else {}
     for key, value in patch.items():
-        both_dicts = isinstance(value, dict) and isinstance(merged.get(key), dict)
-        merged[key] = {**merged[key], **value} if both_dicts else value
+        if value is None:
+            merged.pop(key, None)
+        else:
+            merged[key] = merge_patch(merged.get(key), value)
+    return merged
+
+
+def _validated(config: dict) -> WellCreate:
     try:
-        config = check_well_config(WellConfig.model_validate(merged))
+        return WellCreate.model_validate(config)
     except ValidationError as exc:
-        errors = validation_errors(exc.errors(), ("body", "config"))
+        errors = validation_errors(exc.errors(), ("body",))
         raise Problem(
             422, "invalid configuration", title="Validation failed", errors=errors
         ) from None
-    except ValueError as exc:
-        errors = [{"loc": ["body", "config"], "msg": str(exc), "type": "value_error"}]
-        raise Problem(422, str(exc), title="Validation failed", errors=errors) from None
-    return config.model_dump(mode="json")
 
 
 @router.delete("/{well_id}", status_code=204, summary="Delete a well (results keep snapshots)")
