@@ -62,8 +62,10 @@ N_MECH = 5  # δ, θ2, ω1, ω2, u
     P_FE_MAX,
     P_U_MAX,
     P_OMEGA_ARM,
-) = range(36)
-N_PARAM = 36
+    P_COS_PHI1,
+    P_COS_PHI2,
+) = range(38)
+N_PARAM = 38
 
 LOAD_SYNTHETIC, LOAD_CRANK = 0.0, 1.0
 
@@ -93,21 +95,17 @@ STATUS_OK, STATUS_NONFINITE, STATUS_SLIDING_FAILURE = 0, 1, 2
 
 
 @njit(cache=True)
-def slip_angle_kernel(abs_s, F0, EA, span, R1, R2, mu, phi1, guess):
+def slip_angle_kernel(abs_s, F0, EA, span, R1, R2, mu, phi1, s_cap, guess):
     """Monotone Newton for α (see :func:`bds_model.belt.slip_angle`).
 
     Returns (α, capped, e^{μα}); the exponential is reused by the Eq. 13 terms.
     """
     if abs_s == 0.0:
         return 0.0, False, 1.0
-    e_cap = math.exp(mu * phi1)
-    g_cap = 2.0 * F0 * (e_cap - 1.0) / (e_cap + 1.0) - EA * abs_s * (
-        1.0 / (span + phi1 * R2) + 1.0 / (span + phi1 * R1)
-    )
-    if g_cap < 0.0:
-        return phi1, True, e_cap
+    # no root below the cap beyond s_cap, the stretch that transmits Fe_max at α = φ1
+    if abs_s > s_cap:
+        return phi1, True, math.exp(mu * phi1)
     alpha = min(max(guess, 0.0), phi1)
-    e = 1.0
     for _ in range(60):
         e = math.exp(mu * alpha)
         th = (e - 1.0) / (e + 1.0)  # tanh(μα/2)
@@ -120,9 +118,11 @@ def slip_angle_kernel(abs_s, F0, EA, span, R1, R2, mu, phi1, guess):
             new = 0.0
         elif new > phi1:
             new = phi1
-        # quadratic convergence: after a step below 1e-8 the error is ~1e-16 (rounding)
-        if abs(new - alpha) <= 1e-8 * (1.0 + alpha):
-            return new, False, math.exp(mu * new)
+        change = new - alpha
+        # quadratic convergence: after a step below 1e-8 the error is ~1e-16 (rounding), and
+        # e^{μα} follows to first order with an error of (μ·change)² ~ 1e-16
+        if abs(change) <= 1e-8 * (1.0 + alpha):
+            return new, False, e * (1.0 + mu * change)
         alpha = new
     return alpha, False, math.exp(mu * alpha)
 
@@ -180,7 +180,7 @@ def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag)
         du = 0.0
     s = u + p[P_GAMMA] * du
     alpha, capped, e_mu_alpha = slip_angle_kernel(
-        abs(s), F0, EA, span, R1, R2, p[P_MU], p[P_PHI1], alpha_guess[0]
+        abs(s), F0, EA, span, R1, R2, p[P_MU], p[P_PHI1], p[P_U_MAX], alpha_guess[0]
     )
     alpha_guess[0] = alpha
     K1 = z * EA / (span + alpha * R2)
@@ -207,7 +207,9 @@ def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag)
     # load at the crank (Eq. 22 or Eq. 15) and through the gearbox
     if p[P_LOAD_KIND] == LOAD_SYNTHETIC:
         ph = p[P_PHASE0] + p[P_OMEGA_F] * t
-        M_LT = p[P_M0] + p[P_M1] * math.sin(ph) + p[P_M2] * (1.0 - math.cos(2.0 * ph))
+        sin_ph = math.sin(ph)
+        # Eq. 22 with 1 − cos 2φ = 2 sin²φ (one transcendental instead of two)
+        M_LT = p[P_M0] + p[P_M1] * sin_ph + 2.0 * p[P_M2] * sin_ph * sin_ph
     else:
         theta_c = y[I_THETA2] / p[P_I_BOX] + p[P_THETA_C0]
         M_LT, _ = _series(theta_c, p[P_LOAD_MEAN], load_cos, load_sin)
@@ -234,8 +236,8 @@ def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag)
     M_brg1 = 0.0
     M_brg2 = 0.0
     if p[P_BEARINGS] > 0.0:
-        shaft1 = math.sqrt(max(F1 * F1 + F2 * F2 - 2.0 * F1 * F2 * math.cos(p[P_PHI1]), 0.0))
-        shaft2 = math.sqrt(max(F1 * F1 + F2 * F2 - 2.0 * F1 * F2 * math.cos(p[P_PHI2]), 0.0))
+        shaft1 = math.sqrt(max(F1 * F1 + F2 * F2 - 2.0 * F1 * F2 * p[P_COS_PHI1], 0.0))
+        shaft2 = math.sqrt(max(F1 * F1 + F2 * F2 - 2.0 * F1 * F2 * p[P_COS_PHI2], 0.0))
         M_brg1 = p[P_MU_B] * shaft1 * p[P_D_B1] / 2.0 * _sign(omega1)
         M_brg2 = p[P_MU_B] * shaft2 * p[P_D_B2] / 2.0 * _sign(omega2)
 

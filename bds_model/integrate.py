@@ -87,6 +87,8 @@ def parameter_vector(scenario: Scenario, fidelity: str, load_phase0: float = 0.0
         s.F0, s.EA, s.z, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1
     )
     p[dyn.P_OMEGA_ARM] = 0.2 * s.omega_ref
+    p[dyn.P_COS_PHI1] = math.cos(g.phi1)
+    p[dyn.P_COS_PHI2] = math.cos(g.phi2)
     return p, load_cos, load_sin, j_cos, j_sin
 
 

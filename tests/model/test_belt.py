@@ -51,7 +51,8 @@ def test_reverse_flow_is_symmetric():
 @pytest.mark.parametrize("guess", [0.0, 0.5, PHI1])
 def test_compiled_solver_matches_reference_from_any_warm_start(s, guess):
     ref, capped = belt.slip_angle(s, F0, EA, SPAN, R1, R2, MU, PHI1)
-    alpha, kcapped, e = dynamics.slip_angle_kernel(s, F0, EA, SPAN, R1, R2, MU, PHI1, guess)
+    s_cap = belt.stretch_at_max_tension(F0, EA, Z, SPAN, R1, R2, MU, PHI1)
+    alpha, kcapped, e = dynamics.slip_angle_kernel(s, F0, EA, SPAN, R1, R2, MU, PHI1, s_cap, guess)
     assert kcapped == capped
     assert alpha == pytest.approx(ref, rel=1e-12, abs=1e-15)
     assert e == pytest.approx(np.exp(MU * alpha), rel=1e-14)
