@@ -1,7 +1,32 @@
-"""bds_model: the Xing & Dong nonlinear longitudinal vibration model of a V-belt drive."""
+"""bds_model: the Xing & Dong nonlinear longitudinal vibration model of a V-belt drive.
+
+Pure functions and frozen dataclasses, SI units inside. The main entry points:
+
+- :func:`simulate` and :func:`energy_consumption`: one run and its energy figures;
+- :func:`amplitude_frequency`: stepped up/down sweeps with jump and hysteresis detection;
+- :func:`energy_vs_preload`, :func:`energy_vs_load`: the paper's Figs. 18–19;
+- :func:`recommend_centre_distance`: where to set the motor.
+"""
 
 from .energy import EnergyResult, energy_consumption
 from .integrate import SimulationResult, simulate
+from .recommend import Recommendation, recommend_centre_distance
 from .scenario import Scenario
+from .studies import EnergyCurve, energy_vs_load, energy_vs_parameter, energy_vs_preload
+from .sweep import AmplitudeFrequencyCurve, amplitude_frequency
 
-__all__ = ["EnergyResult", "Scenario", "SimulationResult", "energy_consumption", "simulate"]
+__all__ = [
+    "AmplitudeFrequencyCurve",
+    "EnergyCurve",
+    "EnergyResult",
+    "Recommendation",
+    "Scenario",
+    "SimulationResult",
+    "amplitude_frequency",
+    "energy_consumption",
+    "energy_vs_load",
+    "energy_vs_parameter",
+    "energy_vs_preload",
+    "recommend_centre_distance",
+    "simulate",
+]
