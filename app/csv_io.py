@@ -1,7 +1,8 @@
 """Wells as CSV: one row per well, config flattened to ``section.parameter`` columns.
 
 ``tags`` are joined with ``;``; values that are not scalars (tables, series) are JSON in the
-cell. Empty cells take the schema default on import.
+cell; a quantity may carry its unit (``12 in``). Empty cells take the schema default on import,
+``null`` sets None where the default is not None.
 """
 
 from __future__ import annotations
@@ -10,13 +11,20 @@ import csv
 import io
 import json
 from collections.abc import Iterable
+from functools import cache
 
 from pydantic import ValidationError
 
 from app.problems import validation_errors
-from app.schemas import WellCreate, example_wells
+from app.schemas import WellConfig, WellCreate, example_wells
 
 META_COLUMNS = ("name", "field", "tags")
+NULL = "null"  # an explicit None, for fields whose default is not None
+
+
+@cache
+def _defaults() -> dict[str, object]:
+    return flatten(WellConfig().model_dump(mode="json"))
 
 
 def flatten(data: dict, prefix: str = "") -> dict[str, object]:
@@ -50,9 +58,10 @@ def _columns(flat_rows: list[dict]) -> list[str]:
     return list(seen)
 
 
-def _cell(value) -> str:
+def _cell(column: str, value) -> str:
     if value is None:
-        return ""
+        # Empty means "schema default"; say null where the default is not None.
+        return "" if _defaults().get(column) is None else NULL
     if isinstance(value, list | dict):
         return json.dumps(value, separators=(",", ":"))
     return str(value)
@@ -67,7 +76,7 @@ def wells_to_csv(configs: Iterable[dict]) -> str:
     writer.writerow([*META_COLUMNS, *columns])
     for flat in flat_rows:
         meta = [flat.get("name", ""), flat.get("field", ""), ";".join(flat.get("tags") or [])]
-        writer.writerow([*meta, *(_cell(flat.get(c)) for c in columns)])
+        writer.writerow([*meta, *(_cell(c, flat.get(c)) for c in columns)])
     return out.getvalue()
 
 
@@ -85,7 +94,15 @@ class CsvImportError(ValueError):
 
 
 def _parse_cell(text: str):
+    """Numbers as numbers, JSON lists/objects as data, anything else (``"12 in"``) as text."""
     text = text.strip()
+    if text == NULL:
+        return None
+    for number in (int, float):
+        try:
+            return number(text)
+        except ValueError:
+            pass
     if text[:1] in "[{":
         try:
             return json.loads(text)
