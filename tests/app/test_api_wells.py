@@ -106,7 +106,10 @@ def test_filters_and_sorting_by_loss(api_only, engine):
             well.loss_percent = loss
             session.add(well)
         session.commit()
-    names = lambda **p: [w["name"] for w in api_only.get(WELLS, params=p).json()["items"]]  # noqa: E731
+
+    def names(**params) -> list[str]:
+        return [w["name"] for w in api_only.get(WELLS, params=params).json()["items"]]
+
     assert names(tag="pilot") == ["alpha"]
     assert names(tag="pil") == []  # whole tags only
     assert names(field="South") == ["beta"]
