@@ -370,3 +370,25 @@ def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_cos, load_sin, j_cos, j_s
         if failed:
             return STATUS_SLIDING_FAILURE, row, capped_steps, sliding_steps, step + 1
     return STATUS_OK, row, capped_steps, sliding_steps, n_steps
+
+
+@njit(cache=True)
+def periodic_rhs(t, y, p):
+    """dy/dt of the mechanical state (δ, θ2, ω1, ω2) for shooting and Floquet analysis.
+
+    For a synthetic load and constant J (the Fourier arrays are empty), without gross slip
+    (u ≡ δ). The energy quadratures are not part of this state.
+    """
+    full = np.zeros(N_STATE)
+    for i in range(4):
+        full[i] = y[i]
+    full[I_U] = y[I_DELTA]
+    dy = np.empty(N_STATE)
+    diag = np.empty(N_DIAG)
+    guess = np.zeros(1)
+    empty = np.zeros(0)
+    rhs_kernel(t, full, p, empty, empty, empty, empty, guess, dy, diag)
+    out = np.empty(4)
+    for i in range(4):
+        out[i] = dy[i]
+    return out

@@ -9,6 +9,7 @@ import numpy as np
 
 from . import geometry
 from .belt import max_effective_tension
+from .field_tension import gates_static_tension
 from .load import driven_pulley_torque, synthetic_crank_torque
 from .progress import Progress
 from .scenario import Scenario
@@ -113,25 +114,15 @@ class Recommendation:
         return clean(asdict(self))
 
 
-def gates_static_tension(scenario: Scenario, design_power: float | None = None) -> float:
-    """Gates static tension per belt T_st = 500 (2.5 − Kθ)/Kθ · P_d/(z v) + m v² [N].
+def gates_tension_for(scenario: Scenario) -> float:
+    """The Gates static-tension rule per belt for this drive [N].
 
-    Parameters
-    ----------
-    scenario : Scenario
-    design_power : float, optional
-        Design power P_d [W]; default the motor's rated power P_H.
-
-    Notes
-    -----
-    The Gates (RMA) rule with P_d in kW and v in m/s, Kθ = 1.25 (1 − e^{−0.5123 φ1}), belt speed
-    v = R1 ω at rated motor speed, m = ρ the belt mass per length [kg/m].
+    Design power = the motor's rated power P_H, belt speed at rated motor speed, mass per length
+    ρ; see :func:`bds_model.field_tension.gates_static_tension`.
     """
     s = scenario
-    p_kw = (s.P_H if design_power is None else design_power) / 1000
-    k_theta = 1.25 * (1 - math.exp(-0.5123 * s.geometry.phi1))
-    v = s.D1 / 2 * 2 * math.pi * s.nH / 60
-    return 500 * (2.5 - k_theta) / k_theta * p_kw / (s.z * v) + s.rho * v * v
+    belt_speed = s.D1 / 2 * 2 * math.pi * s.nH / 60
+    return gates_static_tension(s.P_H, s.z, belt_speed, s.geometry.phi1, s.rho)
 
 
 def peak_driven_torque(scenario: Scenario, fidelity: str = "extended") -> float:
@@ -161,7 +152,7 @@ def slip_threshold_preload(scenario: Scenario, fidelity: str = "extended") -> fl
 def default_preload_grid(scenario: Scenario, n: int = DEFAULT_GRID_POINTS) -> np.ndarray:
     """Geometric grid from 0.6× the quasi-static slip threshold to well above common practice."""
     threshold = slip_threshold_preload(scenario)
-    high = max(6 * threshold, 2 * gates_static_tension(scenario), 1.5 * scenario.F0)
+    high = max(6 * threshold, 2 * gates_tension_for(scenario), 1.5 * scenario.F0)
     return np.geomspace(0.6 * threshold, high, n)
 
 
@@ -311,7 +302,7 @@ def _summarise(
         current_preload=current.F0,
         current_loss_percent=current_point.loss_percent if current_point.ok else math.nan,
         current_loss_power=current_point.P_loss if current_point.ok else math.nan,
-        gates_static_tension=gates_static_tension(s),
+        gates_static_tension=gates_tension_for(s),
         slip_threshold_preload=slip_threshold_preload(s, fidelity),
         points=tuple(ranked),
         safety_factor=safety_factor,

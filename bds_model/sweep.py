@@ -13,8 +13,9 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from . import dynamics as dyn
-from .integrate import SimulationResult, simulate
+from .integrate import SimulationResult, parameter_vector, simulate
 from .jumps import HysteresisBand, Jump, detect_jumps, hysteresis_bands, validate_frequencies
+from .periodic import Bifurcation, detect_bifurcations, shoot_periodic_orbit
 from .progress import Progress
 from .scenario import Scenario
 
@@ -125,6 +126,12 @@ class DirectionCurve:
         Jumps detected in each measure.
     failed_at : float or None
         Frequency where the run failed (sliding failure or blow-up) [rad/s]; later points NaN.
+    stable : ndarray of bool or None
+        Floquet stability of the periodic orbit at each point (when computed).
+    max_multiplier : ndarray or None
+        Largest Floquet multiplier modulus at each point [-].
+    bifurcations : tuple of Bifurcation
+        Folds / period doublings between neighbouring points (when computed).
     """
 
     direction: str
@@ -133,6 +140,9 @@ class DirectionCurve:
     windows: np.ndarray
     jumps: dict
     failed_at: float | None = None
+    stable: np.ndarray | None = None
+    max_multiplier: np.ndarray | None = None
+    bifurcations: tuple[Bifurcation, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -173,6 +183,9 @@ class AmplitudeFrequencyCurve:
                     "windows": [int(x) for x in c.windows],
                     "jumps": {k: [asdict(j) for j in js] for k, js in c.jumps.items()},
                     "failed_at": c.failed_at,
+                    "stable": None if c.stable is None else [bool(x) for x in c.stable],
+                    "max_multiplier": None if c.max_multiplier is None else clean(c.max_multiplier),
+                    "bifurcations": [asdict(b) for b in c.bifurcations],
                 }
                 for d, c in self.curves.items()
             },
@@ -283,10 +296,41 @@ def _at_frequency(base: Scenario, variable: str, value: float, state):
     return s, state
 
 
+def floquet_at(s: Scenario, state: np.ndarray, fidelity: str):
+    """Shoot the periodic orbit through a settled state at load phase 0 (J constant).
+
+    Returns the :class:`bds_model.periodic.PeriodicOrbit`; its multipliers say whether the orbit
+    the sweep settled on is stable, and track folds and period doublings along the curve.
+    """
+    p, *_ = parameter_vector(s, fidelity, 0.0)
+    mask = np.array([True, False, True, True])  # θ2 is a phase variable
+    return shoot_periodic_orbit(
+        dyn.periodic_rhs,
+        state[: dyn.I_U],
+        2 * math.pi / s.omega_f,
+        params=p,
+        periodic_mask=mask,
+        method="rk4",
+        steps_per_period=max(80, math.ceil(2 * math.pi / s.omega_f / 1e-3)),
+        tol=1e-9,
+    )
+
+
 def _sweep_direction(
-    base, variable, grid, direction, stepper, settle_time, rtol, max_windows, min_window, progress
+    base,
+    variable,
+    grid,
+    direction,
+    stepper,
+    settle_time,
+    rtol,
+    max_windows,
+    min_window,
+    progress,
+    floquet=False,
 ):
     n = grid.size
+    multipliers = []
     order = range(n) if direction == "up" else range(n - 1, -1, -1)
     values = {k: np.full(n, np.nan) for k in UNITS}
     converged = np.zeros(n, bool)
@@ -318,6 +362,8 @@ def _sweep_direction(
             break
         for k, v in current.values.items():
             values[k][i] = v
+        if floquet:
+            multipliers.append((i, floquet_at(s, stepper.state, stepper.fidelity).multipliers))
     progress.report(1.0, f"{direction} sweep done")
     jumps = {}
     for k in MEASURES:
@@ -326,7 +372,21 @@ def _sweep_direction(
             jumps[k] = detect_jumps(grid[finite], values[k][finite], sweep=direction)
         else:
             jumps[k] = ()
-    return DirectionCurve(direction, values, converged, windows, jumps, failed_at)
+    stable = max_mult = None
+    bifurcations = ()
+    if floquet and multipliers:
+        max_mult = np.full(n, np.nan)
+        stable = np.zeros(n, bool)
+        for i, mu in multipliers:
+            max_mult[i] = np.max(np.abs(mu))
+            stable[i] = max_mult[i] < 1.0
+        ordered = sorted(multipliers)
+        bifurcations = detect_bifurcations(
+            [grid[i] for i, _ in ordered], np.array([mu for _, mu in ordered])
+        )
+    return DirectionCurve(
+        direction, values, converged, windows, jumps, failed_at, stable, max_mult, bifurcations
+    )
 
 
 def amplitude_frequency(
@@ -342,6 +402,7 @@ def amplitude_frequency(
     rtol: float = 1e-6,
     max_windows: int = 8,
     hysteresis_rtol: float = 1e-3,
+    floquet: bool = False,
     progress=None,
     cancel=None,
 ) -> AmplitudeFrequencyCurve:
@@ -370,6 +431,9 @@ def amplitude_frequency(
         Measurement windows per frequency before giving up (flagged as not converged).
     hysteresis_rtol : float
         Relative up/down difference that counts as hysteresis [-].
+    floquet : bool
+        Also shoot the periodic orbit at every point and report its Floquet stability
+        (synthetic load with constant J, no gross slip).
     progress : callable(fraction, message), optional
     cancel : callable() -> bool, optional
         Polled between frequency steps; True raises :class:`bds_model.progress.Cancelled`.
@@ -395,6 +459,10 @@ def amplitude_frequency(
     grid = validate_frequencies(frequencies, name="frequencies")
     if grid.size > 1000:
         raise ValueError(f"{grid.size} frequencies requested; at most 1000 per curve")
+    if floquet and (_inertia_varies(scenario) or variable == "omega_J"):
+        raise ValueError(
+            "floquet=True needs a time-periodic system: constant J (J_b1 = 0) and an omega_f sweep"
+        )
     stepper = _Stepper(scenario, fidelity, dt)
     tracker = Progress(progress, cancel)
     curves = {}
@@ -411,6 +479,7 @@ def amplitude_frequency(
             max_windows,
             min_window,
             part,
+            floquet,
         )
     return _finish(scenario, variable, grid, fidelity, curves, hysteresis_rtol)
 

@@ -1,0 +1,105 @@
+"""Amplitude-frequency sweeps: continuation, no false hysteresis, the belt mode."""
+
+import numpy as np
+import pytest
+
+from bds_model import amplitude_frequency, presets
+from bds_model.integrate import belt_mode_frequency
+from bds_model.progress import Cancelled
+
+GRID = np.linspace(20.0, 240.0, 23)
+
+
+@pytest.fixture(scope="module")
+def constant_j_curve():
+    return amplitude_frequency(presets.load("sec323", J_b1=0.0), GRID, floquet=True)
+
+
+def test_up_and_down_agree_without_false_hysteresis(constant_j_curve):
+    up, down = constant_j_curve.curves["up"], constant_j_curve.curves["down"]
+    assert up.converged.all() and down.converged.all()
+    for key in ("A_theta1", "A_theta2", "A_delta", "A_K1"):
+        # J constant: one periodic orbit per frequency; both sweeps must find the same one
+        np.testing.assert_allclose(up.values[key], down.values[key], rtol=1e-5)
+        assert constant_j_curve.hysteresis[key] == ()
+
+
+def test_no_jumps_and_every_orbit_stable_with_the_defaults(constant_j_curve):
+    for c in constant_j_curve.curves.values():
+        assert all(js == () for js in c.jumps.values())
+        assert c.stable.all() and np.all(c.max_multiplier < 1)
+        assert c.bifurcations == ()
+
+
+def test_stretch_peak_sits_at_half_the_belt_mode(constant_j_curve):
+    # the 2ω_f load harmonic excites the belt mode when ω_f ≈ ω_n/2
+    s = constant_j_curve.scenario
+    up = constant_j_curve.curves["up"].values["A_delta"]
+    peak = GRID[np.argmax(up)]
+    half_mode = belt_mode_frequency(s) / 2  # J constant: ω_n with J_b0
+    assert abs(peak - half_mode) <= 10.0  # one grid step of 10 rad/s
+
+
+def test_peak_frequency_scales_with_root_e():
+    grid = np.linspace(100.0, 260.0, 33)  # 5 rad/s steps
+    peaks = []
+    for E in (1.5e9, 3.0e9):
+        c = amplitude_frequency(
+            presets.load("sec323", J_b1=0.0, E=E), grid, directions=("up",), rtol=1e-5
+        )
+        a = c.curves["up"].values["A_delta"]
+        i = int(np.argmax(a))
+        # parabola through the top three points locates the peak between grid points
+        y0, y1, y2 = a[i - 1], a[i], a[i + 1]
+        peaks.append(grid[i] + 2.5 * (y0 - y2) / (y0 - 2 * y1 + y2))
+    # ω_n ∝ √(EA): the ratio of peak frequencies is √2 within 3 % (damping and the slip-angle
+    # softening of K shift the peaks slightly differently)
+    assert peaks[1] / peaks[0] == pytest.approx(np.sqrt(2), rel=0.03)
+
+
+def test_varying_inertia_sweeps_converge_loosely_and_flag_what_they_cannot():
+    c = amplitude_frequency(presets.load("sec323"), [150.0, 160.0], rtol=2e-3)
+    up = c.curves["up"]
+    assert np.all(np.isfinite(up.values["A_theta2"]))
+    # the J wobble at ω_J = 1 rad/s dominates the driven-pulley angle amplitude
+    assert np.all(up.values["A_theta2"] > 10 * up.values["H1_theta2"])
+
+
+def test_progress_and_cancellation():
+    seen = []
+    amplitude_frequency(
+        presets.load("sec323", J_b1=0.0),
+        [100.0, 120.0],
+        progress=lambda f, m: seen.append((f, m)),
+    )
+    fractions = [f for f, _ in seen]
+    assert fractions == sorted(fractions) and fractions[-1] == 1.0
+    assert any("up sweep" in m for _, m in seen) and any("down sweep" in m for _, m in seen)
+    with pytest.raises(Cancelled):
+        amplitude_frequency(presets.load("sec323"), [100.0, 120.0], cancel=lambda: True)
+
+
+@pytest.mark.parametrize(
+    "frequencies, message",
+    [
+        ([], "empty"),
+        ([10.0, 10.0], "strictly increasing"),
+        ([20.0, 10.0], "strictly increasing"),
+        ([0.0, 10.0], "must be > 0"),
+        ([-5.0], "must be > 0"),
+        ([float("nan")], "not a finite number"),
+    ],
+)
+def test_bad_frequency_lists_are_rejected(frequencies, message):
+    with pytest.raises(ValueError, match=message):
+        amplitude_frequency(presets.load("sec323"), frequencies)
+
+
+def test_bad_options_are_rejected():
+    s = presets.load("sec323")
+    with pytest.raises(ValueError, match="variable"):
+        amplitude_frequency(s, [10.0], variable="E")
+    with pytest.raises(ValueError, match="directions"):
+        amplitude_frequency(s, [10.0], directions=("sideways",))
+    with pytest.raises(ValueError, match="floquet=True needs"):
+        amplitude_frequency(s, [10.0], floquet=True)
