@@ -7,15 +7,13 @@ dicts, so the browser's plotly.js and ``plotly.graph_objects.Figure`` both accep
 Payload data read (SI units):
 
 - ``simulate``: ``series`` with ``t`` [s], ``omega1``/``omega2`` [rad/s], ``F1``/``F2`` [N],
-  ``M_ed``/``M_bf`` [N*m], ``K1``/``K2`` [N/m].
-- ``amplitude_frequency``: ``result.frequencies`` [rad/s] and, per sweep ``up``/``down``, a
-  dict of amplitude lists by quantity (``K1``/``K2`` [N/m] are the stiffness amplitudes);
-  optional ``result.jumps``: ``[{"sweep", "frequency"}]``.
-- ``energy_vs_preload``: ``result.preloads`` [N], ``result.loss_percent`` [%],
-  ``result.eta_ec_percent`` [%], optional ``result.feasible`` (bools) and
-  ``summary.recommended_centre_distance`` [m].
-- ``energy_vs_load``: ``result.load_values`` [N*m], ``result.loss_percent`` [%],
-  ``result.eta_ec_percent`` [%].
+  ``M_ed``/``M_bf`` [N*m].
+- ``amplitude_frequency``: ``result`` = ``AmplitudeFrequencyCurve.to_dict()``: ``frequencies``
+  [rad/s] and per sweep ``curves[up|down].values`` (``A_theta1``/``A_theta2`` [rad], ``A_K1``
+  [N/m]) and ``curves[...].jumps[quantity]`` (``frequency_to``, ``amplitude_to``).
+- ``energy_vs_preload`` / ``energy_vs_load``: ``result.points`` of ``EnergyPoint`` dicts
+  (``value``, ``F0`` [N], ``loss_percent``, ``eta_ec_energy_percent`` [%], ``ok``; a report
+  adds ``feasible``, ``result.recommended_preload`` [N] and ``result.band_preload`` [N]).
 """
 
 from __future__ import annotations
@@ -60,97 +58,122 @@ def time_series(payload: dict) -> dict:
     return {"data": data, "layout": layout}
 
 
-def _sweep_traces(result: dict, keep: Callable[[str], bool]) -> list[dict]:
+def _sweep_traces(result: dict, quantities: tuple[str, ...]) -> list[dict]:
     traces = []
-    for sweep in SWEEPS:
-        for quantity, values in (result.get(sweep) or {}).items():
-            if keep(quantity) and isinstance(values, list):
-                dash = {"dash": _DASH[sweep]}
-                traces.append(
-                    _line(result["frequencies"], values, f"{quantity} ({sweep})", line=dash)
-                )
+    for sweep, curve in result["curves"].items():
+        for quantity in quantities:
+            values = curve["values"].get(quantity)
+            if values is not None:
+                dash = {"dash": _DASH.get(sweep, "solid")}
+                name = f"{quantity} ({sweep})"
+                traces.append(_line(result["frequencies"], values, name, line=dash))
     return traces
 
 
-def _jump_markers(result: dict) -> list[dict]:
-    jumps = result.get("jumps") or []
+def _jump_markers(result: dict, quantities: tuple[str, ...]) -> list[dict]:
+    jumps = [
+        (sweep, jump)
+        for sweep, curve in result["curves"].items()
+        for quantity in quantities
+        for jump in (curve.get("jumps") or {}).get(quantity, [])
+    ]
     if not jumps:
         return []
     return [
         {
             "type": "scatter",
             "mode": "markers",
-            "x": [j["frequency"] for j in jumps],
-            "y": [0.0] * len(jumps),
+            "x": [j["frequency_to"] for _, j in jumps],
+            "y": [j["amplitude_to"] for _, j in jumps],
             "name": "jumps",
-            "marker": {"symbol": "x", "size": 10},
-            "text": [j.get("sweep", "") for j in jumps],
+            "marker": {"symbol": "x", "size": 11},
+            "text": [f"jump ({sweep} sweep)" for sweep, _ in jumps],
         }
     ]
 
 
-def _is_stiffness(quantity: str) -> bool:
-    return quantity.startswith("K")
+ANGLE_AMPLITUDES = ("A_theta1", "A_theta2")
+STIFFNESS_AMPLITUDES = ("A_K1",)
 
 
 def amplitude_frequency(payload: dict) -> dict:
-    """Response amplitude against load frequency, sweep up (solid) and down (dotted)."""
+    """Pulley angle amplitudes against load frequency, sweep up (solid) and down (dotted)."""
     result = payload["result"]
-    data = _sweep_traces(result, lambda q: not _is_stiffness(q)) + _jump_markers(result)
-    layout = _layout("Amplitude-frequency", "load frequency ω_f [rad/s]", "amplitude")
+    data = _sweep_traces(result, ANGLE_AMPLITUDES) + _jump_markers(result, ANGLE_AMPLITUDES)
+    layout = _layout("Amplitude-frequency", "frequency [rad/s]", "angle amplitude [rad]")
     return {"data": data, "layout": layout}
 
 
 def stiffness_amplitude(payload: dict) -> dict:
-    """Amplitude of the equivalent belt stiffness K1/K2 against load frequency."""
+    """Amplitude of the tight-side equivalent stiffness K1 against load frequency."""
     result = payload["result"]
-    data = _sweep_traces(result, _is_stiffness)
-    layout = _layout("Stiffness amplitude", "load frequency ω_f [rad/s]", "amplitude [N/m]")
+    data = _sweep_traces(result, STIFFNESS_AMPLITUDES)
+    data += _jump_markers(result, STIFFNESS_AMPLITUDES)
+    layout = _layout("Stiffness amplitude", "frequency [rad/s]", "K1 amplitude [N/m]")
     return {"data": data, "layout": layout}
+
+
+def _energy_traces(points: list[dict], x: list) -> list[dict]:
+    return [
+        _line(x, [p["loss_percent"] for p in points], "loss [%]", mode="lines+markers"),
+        _line(
+            x,
+            [p["eta_ec_energy_percent"] for p in points],
+            "η_ec,E [%]",
+            yaxis="y2",
+            line={"dash": "dot"},
+        ),
+    ]
+
+
+def _energy_layout(title: str, x_title: str) -> dict:
+    layout = _layout(title, x_title, "belt-drive loss [%]")
+    layout["yaxis2"] = {"title": {"text": "η_ec,E [%]"}, "overlaying": "y", "side": "right"}
+    return layout
 
 
 def energy_vs_preload(payload: dict) -> dict:
-    """Belt-drive loss and η_ec against preload, feasible band shaded, recommendation marked."""
+    """Loss and η_ec,E against preload; feasible band shaded, recommendation marked."""
     result = payload["result"]
-    preloads = result["preloads"]
-    data = [
-        _line(preloads, result["loss_percent"], "loss [%]", mode="lines+markers"),
-        _line(preloads, result["eta_ec_percent"], "η_ec [%]", yaxis="y2", line={"dash": "dot"}),
-    ]
-    layout = _layout("Energy vs preload", "preload per belt F0 [N]", "loss [%]")
-    layout["yaxis2"] = {"title": {"text": "η_ec [%]"}, "overlaying": "y", "side": "right"}
-    layout["shapes"] = _feasible_band(preloads, result.get("feasible"))
-    recommended = (payload.get("summary") or {}).get("recommended_centre_distance")
+    points = result["points"]
+    preloads = [p["F0"] for p in points]
+    layout = _energy_layout("Energy vs preload", "preload per belt F0 [N]")
+    band = result.get("band_preload") or _feasible_extent(points)
+    shapes = []
+    if band:
+        shapes.append(
+            {"type": "rect", "xref": "x", "yref": "paper", "x0": band[0], "x1": band[1],
+             "y0": 0, "y1": 1, "fillcolor": "rgba(40,160,80,0.12)", "line": {"width": 0},
+             "layer": "below"}
+        )  # fmt: skip
+    recommended = result.get("recommended_preload")
     if recommended is not None:
+        shapes.append(
+            {"type": "line", "xref": "x", "yref": "paper", "x0": recommended, "x1": recommended,
+             "y0": 0, "y1": 1, "line": {"dash": "dash", "color": "rgb(40,120,60)"}}
+        )  # fmt: skip
+        a = (payload.get("summary") or {}).get("recommended_centre_distance")
+        text = f"recommended F0 = {recommended:.0f} N" + (f", a = {a:.4f} m" if a else "")
         layout["annotations"] = [
-            {"text": f"recommended a = {recommended:.4f} m", "xref": "paper", "yref": "paper",
-             "x": 1, "y": 1.08, "showarrow": False},
+            {"text": text, "xref": "paper", "yref": "paper", "x": 1, "y": 1.08,
+             "showarrow": False},
         ]  # fmt: skip
-    return {"data": data, "layout": layout}
+    layout["shapes"] = shapes
+    return {"data": _energy_traces(points, preloads), "layout": layout}
 
 
-def _feasible_band(preloads: list, feasible: list | None) -> list[dict]:
-    if not feasible or not any(feasible):
-        return []
-    inside = [p for p, ok in zip(preloads, feasible, strict=True) if ok]
-    return [
-        {"type": "rect", "xref": "x", "yref": "paper", "x0": min(inside), "x1": max(inside),
-         "y0": 0, "y1": 1, "fillcolor": "rgba(40,160,80,0.12)", "line": {"width": 0},
-         "layer": "below"},
-    ]  # fmt: skip
+def _feasible_extent(points: list[dict]) -> list[float] | None:
+    inside = [p["F0"] for p in points if p.get("feasible", p.get("ok"))]
+    return [min(inside), max(inside)] if inside else None
 
 
 def energy_vs_load(payload: dict) -> dict:
-    """Belt-drive loss and η_ec against the maximum load torque."""
+    """Loss and η_ec,E against the swept load term (M2 by default)."""
     result = payload["result"]
-    x = result["load_values"]
-    data = [
-        _line(x, result["loss_percent"], "loss [%]", mode="lines+markers"),
-        _line(x, result["eta_ec_percent"], "η_ec [%]", yaxis="y2", line={"dash": "dot"}),
-    ]
-    layout = _layout("Energy vs load", "maximum load torque M2 [N·m]", "loss [%]")
-    layout["yaxis2"] = {"title": {"text": "η_ec [%]"}, "overlaying": "y", "side": "right"}
-    return {"data": data, "layout": layout}
+    points = result["points"]
+    x_title = f"{result.get('parameter', 'M2')} [{result.get('unit', 'N*m')}]"
+    layout = _energy_layout("Energy vs load", x_title)
+    return {"data": _energy_traces(points, [p["value"] for p in points]), "layout": layout}
 
 
 # chart name -> (analysis kind whose payload it reads, builder)

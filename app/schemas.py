@@ -93,7 +93,7 @@ class EnergyVsPreloadOptions(_Options):
     preloads: list[float] | None = Field(
         None, min_length=2, description="Static preloads per belt F0 [N]; default a sweep"
     )
-    n_preloads: int = Field(15, ge=2, description="Sweep points [-]")
+    n_preloads: int = Field(15, ge=2, description="Points of the default geometric grid [-]")
     fidelity: Fidelity = "extended"
 
     def preload_count(self) -> int:
@@ -109,20 +109,31 @@ class EnergyVsLoadOptions(_Options):
 
 
 class RecommendOptions(_Options):
-    safety_factor: float = Field(1.25, ge=1.0, le=5.0, description="Slip safety factor [-]")
-    tolerance_pp: float = Field(0.1, gt=0, le=10, description="Loss tolerance [percent points]")
-    max_belt_tension: float | None = Field(None, gt=0, le=1e6, description="Belt limit [N]")
-    n_preloads: int = Field(15, ge=2, description="Preloads searched [-]")
+    safety_factor: float = Field(1.25, gt=1.0, le=10.0, description="Slip safety factor [-]")
+    tolerance_pp: float = Field(0.1, ge=0, le=10, description="Loss tolerance [percent points]")
+    max_belt_tension: float | None = Field(
+        None, gt=0, le=1e6, description="Allowed tight-side tension per belt [N]"
+    )
+    preloads: list[float] | None = Field(
+        None, min_length=2, description="Preloads per belt to rank [N]; default a geometric grid"
+    )
+    n_preloads: int = Field(25, ge=2, description="Points of the default grid [-]")
+
+    def preload_count(self) -> int:
+        return len(self.preloads) if self.preloads else self.n_preloads
+
     fidelity: Fidelity = "extended"
 
 
 class FullReportOptions(_Options):
+    """Options per section; amplitude_frequency and energy_vs_load run for synthetic loads."""
+
     simulate: SimulateOptions = Field(default_factory=SimulateOptions)
     amplitude_frequency: AmplitudeFrequencyOptions = Field(
         default_factory=AmplitudeFrequencyOptions
     )
-    energy_vs_preload: EnergyVsPreloadOptions = Field(default_factory=EnergyVsPreloadOptions)
     energy_vs_load: EnergyVsLoadOptions = Field(default_factory=EnergyVsLoadOptions)
+    # The report's energy-vs-preload curve is the set of preloads the recommendation ranked.
     recommend: RecommendOptions = Field(default_factory=RecommendOptions)
 
 

@@ -21,6 +21,7 @@ import numpy as np
 
 import bds_model
 from app.schemas import OPTIONS_MODELS, WellConfig, well_to_scenario
+from bds_model.recommend import default_preload_grid
 
 # Motor slip makes the crank turn slower than nominal: simulate a little more than the periods
 # asked for, so the energy balance sees that many whole periods.
@@ -118,51 +119,71 @@ def simulate(well_config: dict, options: dict, progress: Progress) -> dict:
 
 
 def amplitude_frequency(well_config: dict, options: dict, progress: Progress) -> dict:
-    """Amplitude-frequency curves, sweeping ω_f up and down (``bds_model.amplitude_frequency``)."""
+    """Amplitude-frequency curves swept up and down (``bds_model.amplitude_frequency``).
+
+    Needs the synthetic Eq. 22 load; the curve's ``to_dict()`` is the payload's ``result``.
+    """
     opts = _options("amplitude_frequency", options)
     frequencies = opts.frequencies or np.linspace(opts.f_min, opts.f_max, opts.n_frequencies)
-    progress(0.05, "sweeping load frequency")
-    result = bds_model.amplitude_frequency(
-        _scenario(well_config), np.asarray(frequencies, dtype=float), fidelity=opts.fidelity
+    curve = bds_model.amplitude_frequency(
+        _scenario(well_config),
+        np.asarray(frequencies, dtype=float),
+        fidelity=opts.fidelity,
+        progress=progress,
     )
-    data = plain(result)
+    data = plain(curve)
     return {
         "kind": "amplitude_frequency",
-        "summary": summary(warnings=data.get("warnings", ())),
+        "summary": summary(warnings=data["warnings"]),
         "result": data,
     }
 
 
+def _preload_grid(scenario, preloads: list[float] | None, n_preloads: int) -> np.ndarray:
+    if preloads:
+        return np.asarray(preloads, dtype=float)
+    return default_preload_grid(scenario, n_preloads)
+
+
+def _curve_warnings(curve_data: dict) -> list[str]:
+    return [w for point in curve_data["points"] for w in point.get("warnings") or []]
+
+
 def energy_vs_preload(well_config: dict, options: dict, progress: Progress) -> dict:
-    """Energy consumption against static preload (``bds_model.energy_vs_preload``)."""
+    """Energy figures against preload per belt (``bds_model.energy_vs_preload``, Fig. 18)."""
     opts = _options("energy_vs_preload", options)
     scenario = _scenario(well_config)
-    preloads = opts.preloads or np.linspace(0.5, 2.0, opts.n_preloads) * scenario.F0
-    progress(0.05, "sweeping preload")
-    result = bds_model.energy_vs_preload(
-        scenario, np.asarray(preloads, dtype=float), fidelity=opts.fidelity
+    curve = bds_model.energy_vs_preload(
+        scenario,
+        _preload_grid(scenario, opts.preloads, opts.n_preloads),
+        fidelity=opts.fidelity,
+        progress=progress,
     )
-    data = plain(result)
+    data = plain(curve)
     return {
         "kind": "energy_vs_preload",
-        "summary": summary(warnings=data.get("warnings", ())),
+        "summary": summary(warnings=_curve_warnings(data)),
         "result": data,
     }
 
 
 def energy_vs_load(well_config: dict, options: dict, progress: Progress) -> dict:
-    """Energy consumption against the maximum load torque M2 (``bds_model.energy_vs_load``)."""
+    """Energy figures against the maximum load torque M2 (``bds_model.energy_vs_load``, Fig. 19).
+
+    Needs the synthetic Eq. 22 load (M2 is one of its terms).
+    """
     opts = _options("energy_vs_load", options)
     scenario = _scenario(well_config)
+    if scenario.crank_load is not None:
+        raise ValueError("energy vs load sweeps M2 of the synthetic load; this well has a card")
     values = opts.load_values or np.linspace(0.5, 1.5, opts.n_loads) * scenario.M2
-    progress(0.05, "sweeping load")
-    result = bds_model.energy_vs_load(
-        scenario, np.asarray(values, dtype=float), fidelity=opts.fidelity
+    curve = bds_model.energy_vs_load(
+        scenario, np.asarray(values, dtype=float), fidelity=opts.fidelity, progress=progress
     )
-    data = plain(result)
+    data = plain(curve)
     return {
         "kind": "energy_vs_load",
-        "summary": summary(warnings=data.get("warnings", ())),
+        "summary": summary(warnings=_curve_warnings(data)),
         "result": data,
     }
 
@@ -172,57 +193,62 @@ def recommend(well_config: dict, options: dict, progress: Progress) -> dict:
     opts = _options("recommend", options)
     config = WellConfig.model_validate(well_config)
     scenario = well_to_scenario(config)
-    economics = config.economics
     recommendation = bds_model.recommend_centre_distance(
         scenario,
+        preloads=_preload_grid(scenario, opts.preloads, opts.n_preloads),
         safety_factor=opts.safety_factor,
         tolerance_pp=opts.tolerance_pp,
         max_belt_tension=opts.max_belt_tension,
-        current_centre_distance=scenario.centre_distance,
-        hours_per_year=economics.running_hours_per_year,
-        price_per_kwh=economics.electricity_price_per_kwh,
-        progress=lambda fraction, message="": progress(fraction, message or "searching preload"),
+        hours_per_year=config.economics.running_hours_per_year,
+        price_per_kwh=config.economics.electricity_price_per_kwh,
+        fidelity=opts.fidelity,
+        progress=progress,
     )
     data = plain(recommendation)
     return {"kind": "recommend", "summary": _recommendation_summary(data), "result": data}
 
 
 def _recommendation_summary(data: dict) -> dict:
+    warnings = [] if data["feasible"] else [f"no feasible preload: {data['reason']}"]
     return summary(
-        loss_percent=data.get("current_loss_percent"),
-        recommended_centre_distance=data.get("recommended_centre_distance"),
-        centre_distance_move=data.get("centre_distance_move"),
-        yearly_saving=data.get("yearly_saving"),
-        warnings=data.get("warnings", ()),
+        loss_percent=data["current_loss_percent"],
+        recommended_centre_distance=data["centre_distance"] if data["feasible"] else None,
+        centre_distance_move=data["move"] if data["feasible"] else None,
+        yearly_saving=data["yearly_money_saving"] if data["feasible"] else None,
+        warnings=warnings,
     )
 
 
-# full_report sections: (task, share of the progress bar).
-_REPORT_SECTIONS: tuple[tuple[str, float], ...] = (
-    ("simulate", 0.15),
-    ("amplitude_frequency", 0.3),
-    ("energy_vs_preload", 0.2),
-    ("energy_vs_load", 0.15),
-    ("recommend", 0.2),
-)
+def _preload_section(recommendation: dict) -> dict:
+    """The energy-vs-preload section of a report, from the points the recommendation ranked."""
+    ranked = recommendation["result"]
+    points = [{**p["point"], "feasible": p["feasible"]} for p in ranked["points"]]
+    result = {"parameter": "F0", "unit": "N", "points": points}
+    if ranked["feasible"]:
+        result["recommended_preload"] = ranked["preload"]
+        result["band_preload"] = ranked["band_preload"]
+    section_summary = {**recommendation["summary"], "warnings": _curve_warnings(result)}
+    return {"kind": "energy_vs_preload", "summary": section_summary, "result": result}
 
 
 def full_report(well_config: dict, options: dict, progress: Progress) -> dict:
-    """Everything a well page shows: each analysis kind in turn, one payload per section."""
+    """Everything a well page shows: a simulation, the recommendation with its preload curve
+    and, for synthetic loads, the amplitude-frequency and energy-vs-load studies."""
     opts = _options("full_report", options)
+    synthetic = _scenario(well_config).crank_load is None
+    plan = [("simulate", 0.1), ("recommend", 0.5 if synthetic else 0.9)]
+    if synthetic:
+        plan += [("amplitude_frequency", 0.25), ("energy_vs_load", 0.15)]
     sections: dict[str, dict] = {}
     start = 0.0
-    for name, share in _REPORT_SECTIONS:
-        section_progress = _scaled(progress, start, start + share)
-        section_progress(0.0, name)
-        sections[name] = TASKS[name](
-            well_config, getattr(opts, name).model_dump(), section_progress
-        )
+    for name, share in plan:
+        section_options = getattr(opts, name).model_dump()
+        step = _scaled(progress, start, start + share)
+        sections[name] = TASKS[name](well_config, section_options, step)
         start += share
+    sections["energy_vs_preload"] = _preload_section(sections["recommend"])
     warnings = [w for section in sections.values() for w in section["summary"]["warnings"]]
-    headline = {**sections["recommend"]["summary"], "warnings": warnings}
-    if headline["loss_percent"] is None:
-        headline["loss_percent"] = sections["simulate"]["summary"]["loss_percent"]
+    headline = {**sections["recommend"]["summary"], "warnings": sorted(set(warnings))}
     return {"kind": "full_report", "summary": headline, "sections": sections}
 
 

@@ -141,3 +141,40 @@ def test_readyz_is_503_before_migration(tmp_path):
     with TestClient(create_app(service_settings(tmp_path), run_coordinator=False)) as client:
         response = client.get("/readyz")
     assert response.status_code == 503 and response.json()["migrated"] is False
+
+
+SYNTHETIC_LOAD = {"kind": "synthetic", "M0": -1000.0, "M1": 1000.0, "M2": 4200.0, "omega_f": 1.0}
+SMALL_REPORT = {
+    "simulate": {"periods": 1},
+    "recommend": {"n_preloads": 5},
+    "amplitude_frequency": {"n_frequencies": 4, "f_min": 5.0, "f_max": 15.0},
+    "energy_vs_load": {"n_loads": 3},
+}
+
+
+def test_full_report_feeds_every_chart(client):
+    well = client.post("/api/v1/wells", json=well_body("report", load=SYNTHETIC_LOAD)).json()
+    response = client.post(
+        f"/api/v1/wells/{well['id']}/analyses",
+        json={"kind": "full_report", "options": SMALL_REPORT},
+    )
+    job = _wait(client, response.headers["location"], timeout=120)
+    assert job["status"] == "succeeded", job["error"]
+    result = client.get(f"/api/v1/jobs/{job['id']}/result").json()
+    recommendation = result["payload"]["sections"]["recommend"]["result"]
+    # Summary columns are the recommendation's own figures.
+    assert result["recommended_centre_distance"] == recommendation["centre_distance"]
+    assert result["centre_distance_move"] == recommendation["move"]
+    assert result["yearly_saving"] == recommendation["yearly_money_saving"]
+    charts = client.get(f"/api/v1/jobs/{job['id']}/charts").json()["charts"]
+    names = {c["name"] for c in charts}
+    assert names == {
+        "time_series", "amplitude_frequency", "stiffness_amplitude", "energy_vs_preload",
+        "energy_vs_load",
+    }  # fmt: skip
+    for chart in charts:
+        figure = client.get(chart["href"]).json()
+        go.Figure(figure)
+        assert all(len(trace["x"]) == len(trace["y"]) for trace in figure["data"])
+    preload = client.get(f"/api/v1/jobs/{job['id']}/charts/energy_vs_preload").json()
+    assert len(preload["data"][0]["x"]) >= 5  # the ranked grid (plus any refinement points)

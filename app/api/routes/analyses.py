@@ -40,7 +40,7 @@ def _limit_errors(kind: str, model, settings: Settings, loc: tuple) -> list[dict
         ("amplitude_frequency", "frequencies", lambda m: m.frequency_count(),
          settings.max_frequencies, ""),
         ("energy_vs_preload", "preloads", lambda m: m.preload_count(), settings.max_preloads, ""),
-        ("recommend", "n_preloads", lambda m: m.n_preloads, settings.max_preloads, ""),
+        ("recommend", "preloads", lambda m: m.preload_count(), settings.max_preloads, ""),
     )  # fmt: skip
     errors = []
     for section, field, measure, limit, unit in checks:
