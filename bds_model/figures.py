@@ -20,6 +20,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from . import presets
+from .jumps import detect_jumps
 from .progress import Progress
 from .recommend import slip_threshold_preload
 from .scenario import PARAMETER_BOUNDS
@@ -54,6 +55,12 @@ ENERGY_MEASURES = {
 }
 # Where J varies the window amplitudes settle to ~rtol only; a real orbit change is far larger.
 HYSTERESIS_RTOL = 1e-2
+# A band counts as hysteresis when up and down differ by this fraction of the amplitude [-]:
+# single samples of J-varying sweeps disagree by up to ~2 % from the window noise alone.
+SIGNIFICANT_HYSTERESIS = 0.05
+# A jump is at least this fraction of the curve's peak [-]: the detector's own criterion is
+# relative to the curve's range, which flags 3 % steps on the nearly flat A_θ curves.
+JUMP_MIN_FRACTION = 0.1
 
 
 @dataclass(frozen=True)
@@ -387,6 +394,29 @@ def _members(study: Study, quick: bool) -> list[tuple[str, dict]]:
     return [(f"{study.family} = {v:g} {unit}", {study.family: float(v)}) for v in values]
 
 
+def _jumps(grid: np.ndarray, y: np.ndarray, sweep: str):
+    """Jumps of a swept curve that are also large against its peak (see JUMP_MIN_FRACTION)."""
+    finite = np.isfinite(y)
+    if finite.sum() < 3:
+        return ()
+    floor = JUMP_MIN_FRACTION * float(np.max(np.abs(y[finite])))
+    return detect_jumps(grid[finite], y[finite], sweep=sweep, abs_threshold=floor)
+
+
+def _band(label: str, measure: str, band, grid: np.ndarray, curve) -> dict:
+    """A hysteresis band with its up/down difference relative to the amplitude [-]."""
+    inside = (grid >= band.frequency_low) & (grid <= band.frequency_high)
+    up, down = (curve.curves[d].values[measure][inside] for d in ("up", "down"))
+    relative = float(np.nanmax(np.abs(up - down) / np.maximum(np.abs(up), np.abs(down))))
+    return {
+        "label": label,
+        "measure": measure,
+        **asdict(band),
+        "relative_difference": relative,
+        "significant": relative >= SIGNIFICANT_HYSTERESIS,
+    }
+
+
 def _run_frequency(study, scenario, grid, members, tracker) -> dict:
     """Up/down amplitude-frequency sweeps, one per family member."""
     lines, bands, warnings = [], [], []
@@ -405,10 +435,10 @@ def _run_frequency(study, scenario, grid, members, tracker) -> dict:
         for sweep, c in curve.curves.items():
             converged = [bool(x) for x in c.converged]
             for measure, y in c.values.items():
-                jumps = c.jumps.get(measure, ())
+                jumps = _jumps(grid, y, sweep)
                 lines.append(_line(label, member, measure, sweep, y, jumps, converged=converged))
         for measure, found in curve.hysteresis.items():
-            bands += [{"label": label, "measure": measure, **asdict(b)} for b in found]
+            bands += [_band(label, measure, b, grid, curve) for b in found]
         warnings += [f"{label}: {w}" for w in curve.warnings]
     return {"lines": lines, "hysteresis": bands, "warnings": warnings, "references": []}
 
@@ -501,7 +531,7 @@ def _panel_data(spec: FigureSpec, panel: Panel, study: Study, grid, result: dict
         "hysteresis": bands,
         "references": result["references"],
         "has_jumps": any(s["jumps"] for s in series),
-        "has_hysteresis": bool(bands),
+        "has_hysteresis": any(b["significant"] for b in bands),
     }  # fmt: skip
 
 
