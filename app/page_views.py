@@ -1,0 +1,282 @@
+"""View data of the browser pages: fleet rows, editor fields, recommendation lookup.
+
+Pure functions over table rows and result payloads, so the HTML routes in :mod:`app.pages`
+stay thin. Everything is SI here; the templates and ``static/js`` format it for display.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass, field
+from functools import cache
+
+from sqlmodel import Session, col, select
+
+from app.models import Job, Result, Well
+from app.schemas import WellConfig
+from bds_model.cards import card_shape_names
+from bds_model.field_tension import belt_section_names
+from bds_model.units import BASE_UNITS, UNITS
+
+# Display unit of each quantity in the editor's two unit systems (values are converted in the
+# browser with the factors below; the API receives {"value", "unit"} and converts again).
+DISPLAY_UNITS: dict[str, dict[str, str]] = {
+    "si": {
+        "length": "m", "force": "N", "moment": "N*m", "power": "kW",
+        "rotational_speed": "rpm", "inertia": "kg*m^2", "mass_per_length": "kg/m",
+        "angle": "deg", "time": "ms",
+    },
+    "field": {
+        "length": "in", "force": "lbf", "moment": "in*lbf", "power": "hp",
+        "rotational_speed": "rpm", "inertia": "lbm*ft^2", "mass_per_length": "lbm/ft",
+        "angle": "deg", "time": "ms",
+    },
+}  # fmt: skip
+EDITED_SECTIONS = ("unit", "motor", "drive", "gearbox", "setting", "economics")
+LOAD_KINDS = ("synthetic", "card_shape")
+FLEET_COLUMNS = (
+    "id", "name", "field", "unit", "motor_kw", "current_centre_distance_mm", "loss_percent",
+    "recommended_centre_distance_mm", "move_mm", "yearly_saving", "currency", "status", "warnings",
+)  # fmt: skip
+
+
+# ---- recommendation inside a payload ---------------------------------------------------------
+def recommendation_of(payload: dict | None) -> dict | None:
+    """The ``Recommendation.to_dict()`` of a recommend or full_report payload, if any."""
+    if not payload:
+        return None
+    if payload.get("kind") == "recommend":
+        return payload.get("result")
+    section = (payload.get("sections") or {}).get("recommend")
+    return section.get("result") if section else None
+
+
+# ---- fleet table ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class FleetRow:
+    """One well of the fleet table (SI: lengths [m], power [W], saving [currency/yr])."""
+
+    id: int
+    name: str
+    field: str
+    unit: str
+    motor_power: float
+    current_centre_distance: float | None
+    loss_percent: float | None
+    recommended_centre_distance: float | None
+    move: float | None
+    yearly_saving: float | None
+    currency: str
+    status: str
+    job_id: str | None
+    warnings: tuple[str, ...] = field(default_factory=tuple)
+
+    def csv_values(self) -> list:
+        mm = _mm
+        return [
+            self.id, self.name, self.field, self.unit, self.motor_power / 1e3,
+            mm(self.current_centre_distance), self.loss_percent,
+            mm(self.recommended_centre_distance), mm(self.move), self.yearly_saving,
+            self.currency, self.status, " | ".join(self.warnings),
+        ]  # fmt: skip
+
+
+def _mm(value: float | None) -> float | None:
+    return None if value is None else round(value * 1e3, 3)
+
+
+def _latest_jobs(session: Session, well_ids: list[int]) -> dict[int, Job]:
+    jobs = session.exec(
+        select(Job).where(col(Job.well_id).in_(well_ids)).order_by(col(Job.created_at))
+    )
+    return {job.well_id: job for job in jobs}
+
+
+def _results(session: Session, job_ids: list[str]) -> dict[str, Result]:
+    if not job_ids:
+        return {}
+    rows = session.exec(select(Result).where(col(Result.job_id).in_(job_ids)))
+    return {r.job_id: r for r in rows}
+
+
+def fleet_rows(session: Session) -> list[FleetRow]:
+    """Every well with its latest job's state and latest result's figures."""
+    wells = session.exec(select(Well).order_by(col(Well.id))).all()
+    latest = _latest_jobs(session, [w.id for w in wells])
+    results = _results(session, [w.latest_job_id for w in wells if w.latest_job_id])
+    return [_fleet_row(w, latest.get(w.id), results.get(w.latest_job_id)) for w in wells]
+
+
+def _fleet_row(well: Well, job: Job | None, result: Result | None) -> FleetRow:
+    config = well.config
+    rec = recommendation_of(result.payload if result else None) or {}
+    measured = (config.get("setting") or {}).get("centre_distance")
+    loss = rec.get("current_loss_percent")
+    return FleetRow(
+        id=well.id,
+        name=well.name,
+        field=well.field,
+        unit=(config.get("unit") or {}).get("designation", ""),
+        motor_power=(config.get("motor") or {}).get("rated_power", 0.0),
+        current_centre_distance=rec.get("current_centre_distance") or measured,
+        loss_percent=loss if loss is not None else (result.loss_percent if result else None),
+        recommended_centre_distance=rec.get("centre_distance"),
+        move=rec.get("move"),
+        yearly_saving=rec.get("yearly_money_saving"),
+        currency=(config.get("economics") or {}).get("currency", ""),
+        status=job.status if job else "not analysed",
+        job_id=job.id if job else None,
+        warnings=tuple(result.warnings) if result else (),
+    )
+
+
+def matches(row: FleetRow, query: str) -> bool:
+    """The fleet filter: ``query`` in the name, field, unit or status (case-insensitive)."""
+    text = " ".join((row.name, row.field, row.unit, row.status)).lower()
+    return query.strip().lower() in text
+
+
+def fleet_csv(rows: list[FleetRow]) -> str:
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(FLEET_COLUMNS)
+    for row in rows:
+        writer.writerow(["" if v is None else v for v in row.csv_values()])
+    return out.getvalue()
+
+
+# ---- editor fields ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class EditorField:
+    """One input of the well editor; ``path`` is the dotted key in the WellConfig."""
+
+    path: str
+    label: str
+    description: str
+    kind: str  # "number", "integer", "text" or "choice"
+    value: object
+    quantity: str = ""
+    base_unit: str = ""
+    optional: bool = False
+    choices: tuple[str, ...] = ()
+    factors: dict = field(default_factory=dict)  # unit system -> (unit, factor to base)
+
+    @property
+    def input_id(self) -> str:
+        return "f-" + self.path.replace(".", "-")
+
+
+@dataclass(frozen=True)
+class EditorSection:
+    name: str
+    title: str
+    fields: tuple[EditorField, ...]
+
+
+@cache
+def _schema() -> dict:
+    return WellConfig.model_json_schema()
+
+
+def _unit_factors(quantity: str) -> dict:
+    factors = {}
+    for system, units in DISPLAY_UNITS.items():
+        symbol = units.get(quantity)
+        info = UNITS.get(quantity, {}).get(symbol) if symbol else None
+        factors[system] = (symbol, info.factor) if info else (BASE_UNITS.get(quantity, ""), 1.0)
+    return factors
+
+
+# Text fields whose values come from a fixed list the schema only names in its description.
+_CHOICES = {"belt_section": belt_section_names, "shape": card_shape_names}
+
+
+def _field(path: str, name: str, spec: dict, value) -> EditorField | None:
+    options = spec.get("anyOf")
+    optional = bool(options) and any(o.get("type") == "null" for o in options)
+    inner = next((o for o in options if o.get("type") != "null"), spec) if options else spec
+    kind = {"number": "number", "integer": "integer", "string": "text"}.get(inner.get("type"))
+    choices = tuple(inner.get("enum") or (_CHOICES[name]() if name in _CHOICES else ()))
+    if choices:
+        kind = "choice"
+    if kind is None:
+        return None
+    quantity = inner.get("quantity", "")
+    return EditorField(
+        path=f"{path}.{name}",
+        label=spec.get("title") or inner.get("title") or name,
+        description=inner.get("description") or spec.get("description", ""),
+        kind=kind,
+        value=value,
+        quantity=quantity,
+        base_unit=inner.get("unit", ""),
+        optional=optional,
+        choices=choices,
+        factors=_unit_factors(quantity) if quantity else {},
+    )
+
+
+def _section(name: str, ref: str, values: dict, title: str | None = None) -> EditorSection:
+    schema = _schema()["$defs"][ref]
+    fields = []
+    for key, spec in schema["properties"].items():
+        if key == "kind":
+            continue
+        item = _field(name, key, spec, values.get(key, spec.get("default")))
+        if item is not None:
+            fields.append(item)
+    return EditorSection(name, title or schema.get("title", name), tuple(fields))
+
+
+_SECTION_REFS = {
+    "unit": ("UnitSection", "Pumping unit"),
+    "motor": ("MotorSection", "Motor"),
+    "drive": ("DriveSection", "V-belt drive"),
+    "gearbox": ("GearboxSection", "Gearbox"),
+    "setting": ("CurrentSetting", "Current setting"),
+    "economics": ("Economics", "Economics"),
+}
+_LOAD_REFS = {"synthetic": "SyntheticLoad", "card_shape": "CardShapeLoad"}
+
+
+def editor_sections(config: dict) -> list[EditorSection]:
+    """The editable sections of a stored configuration (SI values) in page order."""
+    return [
+        _section(name, ref, config.get(name) or {}, title)
+        for name, (ref, title) in _SECTION_REFS.items()
+    ]
+
+
+def load_sections(config: dict) -> list[EditorSection]:
+    """One field set per editable load kind; the stored kind carries the stored values."""
+    load = config.get("load") or {}
+    return [
+        _section("load", ref, load if load.get("kind") == kind else {}, kind.replace("_", " "))
+        for kind, ref in _LOAD_REFS.items()
+    ]
+
+
+# ---- compare ----------------------------------------------------------------------------------
+def flatten(config: dict, prefix: str = "") -> dict[str, object]:
+    """Dotted keys of a nested configuration (lists kept whole)."""
+    flat: dict[str, object] = {}
+    for key, value in config.items():
+        path = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(flatten(value, f"{path}."))
+        else:
+            flat[path] = value
+    return flat
+
+
+def differing_fields(configs: list[dict]) -> list[tuple[str, list]]:
+    """Configuration keys whose values differ between ``configs``, with each one's value."""
+    flats = [flatten(c) for c in configs]
+    keys = sorted({k for f in flats for k in f})
+    rows = []
+    for key in keys:
+        values = [f.get(key) for f in flats]
+        if any(v != values[0] for v in values[1:]):
+            rows.append((key, values))
+    return rows

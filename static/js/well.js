@@ -1,0 +1,169 @@
+/* Well page: editor, "run full report" with live progress, and the report's results. */
+"use strict";
+
+(function () {
+  const root = document.getElementById("well");
+  const wellId = root.dataset.wellId;
+  const $ = (id) => document.getElementById(id);
+  const F = BDS.figures;
+
+  // Coarse grids for a first look (about 20 s on one core); "standard" uses the service defaults.
+  const RESOLUTIONS = {
+    quick: {
+      simulate: { periods: 1, n_out: 800 },
+      amplitude_frequency: { n_frequencies: 6, f_min: 2, f_max: 20 },
+      energy_vs_preload: { n_preloads: 5 },
+      energy_vs_load: { n_loads: 4 },
+      recommend: {},
+    },
+    standard: {},
+  };
+
+  function section(payload, kind) {
+    if (!payload) return null;
+    if (payload.kind === kind) return payload;
+    return (payload.sections || {})[kind] || null;
+  }
+
+  function railPosition(rails, a) {
+    if (!rails || !a) return null;
+    const rise = rails.AA - rails.b;
+    return Math.sqrt(a * a - rise * rise) - rails.UU;
+  }
+
+  function setRec(key, text) {
+    for (const el of document.querySelectorAll(`[data-rec="${key}"]`)) el.textContent = text;
+  }
+
+  /** The recommendation card: every number straight from the API's Recommendation. */
+  function renderCard(rec, inputs) {
+    const card = $("rec-card");
+    if (!rec) {
+      card.hidden = true;
+      return;
+    }
+    card.hidden = false;
+    const economics = inputs.economics || {};
+    const rail = railPosition(inputs.rails, rec.centre_distance);
+    setRec("centre_distance", BDS.fmt(rec.centre_distance, 1, 1000));
+    setRec("move", (rec.move > 0 ? "+" : "") + BDS.fmt(rec.move, 1, 1000));
+    setRec("rail_position", rail === null ? "no slide rails configured" : `${BDS.fmt(rail, 1, 1000)} mm along the rail`);
+    setRec("loss_percent", BDS.fmt(rec.loss_percent, 2));
+    setRec("current_loss_percent", BDS.fmt(rec.current_loss_percent, 2));
+    setRec("yearly_energy_saving", BDS.fmt(rec.yearly_energy_saving, 0));
+    setRec("yearly_money_saving", BDS.fmt(rec.yearly_money_saving, 2));
+    setRec("currency", economics.currency || "");
+    setRec("slip_margin", BDS.fmt(rec.slip_margin, 2));
+    setRec("safety_factor", BDS.fmt(rec.safety_factor, 2));
+    setRec("preload", BDS.fmt(rec.preload, 0));
+    setRec("current_preload", BDS.fmt(rec.current_preload, 0));
+    const moveMm = rec.move * 1000;
+    const direction = moveMm > 0 ? "away from the gearbox" : "towards the gearbox";
+    $("rec-headline").textContent = !rec.feasible ? `No safe setting found: ${rec.reason}`
+      : Math.abs(moveMm) < 0.5 ? `Keep the centre distance at ${BDS.fmt(rec.centre_distance, 1, 1000)} mm: it is already at the optimum.`
+        : `Set the centre distance to ${BDS.fmt(rec.centre_distance, 1, 1000)} mm: move the motor ${BDS.fmt(Math.abs(moveMm), 1)} mm ${direction}.`;
+    const [b0, b1] = rec.band_centre_distance || [];
+    $("rec-why").textContent = rec.feasible
+      ? `Why: of the ${rec.points.length} preloads simulated, F0 = ${BDS.fmt(rec.preload, 0)} N per belt has the lowest loss ` +
+        `without gross slip, with slip utilisation at most 1/${BDS.fmt(rec.safety_factor, 2)} and both belt spans taut. ` +
+        `Settings from ${BDS.fmt(b0, 1, 1000)} to ${BDS.fmt(b1, 1, 1000)} mm are within ${rec.tolerance_pp} percentage points of it. ` +
+        `Below ${BDS.fmt(rec.slip_threshold_preload, 0)} N the belts slip; the Gates static-tension rule would give ${BDS.fmt(rec.gates_static_tension, 0)} N per belt.`
+      : "";
+  }
+
+  function renderTable(rec) {
+    const rows = F.preloadRows(rec);
+    const holder = $("preload-table");
+    holder.replaceChildren();
+    if (!rows.length) return;
+    const table = document.createElement("table");
+    table.className = "data small";
+    const head = ["F0 [N]", "a [mm]", "loss [%]", "slip utilisation [-]", "feasible", "why not"];
+    table.createTHead().insertRow().append(...head.map((h) => Object.assign(document.createElement("th"), { scope: "col", textContent: h })));
+    const body = table.createTBody();
+    for (const row of rows) body.insertRow().append(...row.map((v) => Object.assign(document.createElement("td"), { textContent: v })));
+    holder.appendChild(table);
+  }
+
+  async function showResult(jobId) {
+    const result = await BDS.api(`jobs/${jobId}/result`);
+    const payload = result.payload;
+    const rec = (section(payload, "recommend") || {}).result || null;
+    const af = (section(payload, "amplitude_frequency") || {}).result || null;
+    const evp = (section(payload, "energy_vs_preload") || {}).result || null;
+    const evl = (section(payload, "energy_vs_load") || {}).result || null;
+    const sim = section(payload, "simulate");
+    $("results").hidden = false;
+    $("results").dataset.job = jobId;
+    $("report-source").textContent = `Showing the ${result.kind.replace("_", " ")} of ${new Date(result.created_at).toLocaleString()} (job ${jobId}).`;
+    renderCard(rec, result.inputs || {});
+    renderTable(rec);
+    const energy = sim && sim.energy;
+    const period = energy && energy.periods ? (energy.t_end - energy.t_start) / energy.periods : null;
+    await BDS.plot($("chart-af-driving"), () => F.amplitudeFrequency(af, "A_theta1", "Driving (motor) pulley"));
+    await BDS.plot($("chart-af-driven"), () => F.amplitudeFrequency(af, "A_theta2", "Driven (gearbox) pulley"));
+    await BDS.plot($("chart-energy-preload"), () => F.energyPreload(rec, evp));
+    await BDS.plot($("chart-energy-load"), () => F.energyLoad(evl));
+    await BDS.plot($("chart-stiffness"), () => {
+      const fig = F.amplitudeFrequency(af, "A_K1", "Equivalent stiffness amplitude");
+      return fig;
+    });
+    await BDS.plot($("chart-time-series"), () => F.timeSeries(sim, period));
+    const warnings = $("report-warnings");
+    warnings.replaceChildren(...(result.warnings || []).map((w) => Object.assign(document.createElement("p"), { className: "warning", textContent: w })));
+  }
+
+  function showProgress(job) {
+    $("report-status").hidden = false;
+    $("report-progress").value = job.progress;
+    $("report-text").textContent = `${job.status}: ${Math.round(job.progress * 100)} % ${job.message ? "· " + job.message : ""}`;
+  }
+
+  async function runReport() {
+    const button = $("run-report");
+    const error = $("report-error");
+    BDS.showMessage(error, "");
+    button.disabled = true;
+    try {
+      const options = RESOLUTIONS[$("report-resolution").value];
+      const job = await BDS.api(`wells/${wellId}/analyses`, { json: { kind: "full_report", options } });
+      $("cancel-report").hidden = false;
+      $("cancel-report").dataset.job = job.id;
+      showProgress(job);
+      const final = await BDS.watchJob(job.id, showProgress);
+      if (final.status === "succeeded") await showResult(job.id);
+      else BDS.showMessage(error, `The report ${final.status}: ${final.error || final.message}`);
+    } catch (err) {
+      BDS.showMessage(error, `Could not run the report: ${BDS.problemText(err)}`);
+    } finally {
+      button.disabled = false;
+      $("cancel-report").hidden = true;
+    }
+  }
+
+  $("run-report").addEventListener("click", runReport);
+  $("cancel-report").addEventListener("click", (event) =>
+    BDS.api(`jobs/${event.target.dataset.job}`, { method: "DELETE" }).catch(() => {}));
+  for (const button of document.querySelectorAll(".show-job")) {
+    button.addEventListener("click", () => showResult(button.dataset.job).catch((err) =>
+      BDS.showMessage($("report-error"), `Could not show the result: ${BDS.problemText(err)}`)));
+  }
+  const history = $("history-form");
+  if (history) {
+    history.addEventListener("submit", (event) => {
+      const picked = [...history.querySelectorAll(".compare-pick:checked")].map((c) => c.value);
+      if (picked.length < 2) {
+        event.preventDefault();
+        BDS.showMessage($("report-error"), "Tick two or more analyses in the history to compare them.");
+        return;
+      }
+      $("compare-jobs").value = picked.join(",");
+    });
+  }
+
+  BDS.editor.init($("well-form"), wellId, (well) => { $("well-version").textContent = well.version; });
+  if (root.dataset.latestJob) {
+    showResult(root.dataset.latestJob).catch((err) =>
+      BDS.showMessage($("report-error"), `Could not show the latest result: ${BDS.problemText(err)}`));
+  }
+})();
