@@ -87,7 +87,10 @@ def test_the_same_batch_on_dask_gives_the_same_numbers(tmp_path):
     with _client(tmp_path / "dask", executor="dask", workers=2) as client:
         dask = _run_batch(client, _fleet(client))
     assert dask["status"] == "succeeded"
-    assert _figures(dask) == _figures(inline)  # same kernel, same inputs: identical floats
+    # Same kernel, same inputs: equal to the last bits threaded BLAS may reorder.
+    assert [row[0] for row in _figures(dask)] == [row[0] for row in _figures(inline)]
+    for (_, *ours), (_, *theirs) in zip(_figures(dask), _figures(inline), strict=True):
+        assert ours == pytest.approx(theirs, rel=1e-12)
 
 
 def test_batch_validation_and_inline_wells(tmp_path):

@@ -59,9 +59,12 @@ def test_real_simulation_in_a_worker_process_matches_in_process(process_setup):
     config = example_wells()[0].model_dump(mode="json")
     local = TASKS["simulate"](config, options, lambda fraction, message="": None)
     remote = _result(engine, job.id).payload
-    # Same compiled kernel, same inputs: bit-identical in another process.
-    assert remote["summary"]["loss_percent"] == local["summary"]["loss_percent"]
-    assert remote["series"]["omega2"] == local["series"]["omega2"]
+    # Same compiled kernel, same inputs; only the last bits may differ (threaded BLAS sums in
+    # the card's Fourier fit are not ordered), far below any physical significance.
+    assert remote["summary"]["loss_percent"] == pytest.approx(
+        local["summary"]["loss_percent"], rel=1e-12
+    )
+    assert remote["series"]["omega2"] == pytest.approx(local["series"]["omega2"], rel=1e-12)
 
 
 def test_a_crashed_worker_is_replaced_and_the_job_retried(process_setup, tmp_path):
