@@ -23,7 +23,7 @@ from . import presets
 from .jumps import detect_jumps
 from .progress import Progress
 from .recommend import slip_threshold_preload
-from .scenario import PARAMETER_BOUNDS
+from .scenario import PARAMETER_BOUNDS, Scenario
 from .studies import energy_vs_parameter
 from .sweep import UNITS as SWEEP_UNITS
 from .sweep import amplitude_frequency
@@ -90,6 +90,8 @@ class Study:
         RK4 step [s] (default: the sweep's min(1 ms, T_f/80)).
     log_x : bool
         The x grid is geometric; plot it on a log axis.
+    fidelity : {"paper", "extended", "both"}
+        Model level; ``both`` (energy studies only) runs each measure at its own level.
     """
 
     key: str
@@ -104,6 +106,7 @@ class Study:
     rtol: float = 2e-3
     dt: float | None = None
     log_x: bool = False
+    fidelity: str = "paper"
 
 
 @dataclass(frozen=True)
@@ -315,6 +318,7 @@ _FIGURES = (
                 _grid(150, 8000, 16, True),
                 (200.0, 400.0, 4000.0),
                 log_x=True,
+                fidelity="both",
             ),
         ),  # fmt: skip
         (
@@ -340,7 +344,17 @@ _FIGURES = (
         "Fig. 19: energy consumption percentage against the maximum load torque M2",
         "The energy consumption rises with the load torque.",
         "M2 0–10000 N·m (11 points), F0 6000 N, ω_f = 1 rad/s (sec42); paper and extended mode.",
-        (Study("energy", "sec42", ENERGY, "M2", _grid(0, 10000, 11), (1000.0, 4200.0, 10000.0)),),
+        (
+            Study(
+                "energy",
+                "sec42",
+                ENERGY,
+                "M2",
+                _grid(0, 10000, 11),
+                (1000.0, 4200.0, 10000.0),
+                fidelity="both",
+            ),
+        ),  # fmt: skip
         (
             Panel(
                 "a",
@@ -426,6 +440,7 @@ def _run_frequency(study, scenario, grid, members, tracker) -> dict:
             scenario.replace(**member),
             grid,
             variable=study.x,
+            fidelity=study.fidelity,
             rtol=study.rtol,
             dt=study.dt,
             hysteresis_rtol=HYSTERESIS_RTOL,
@@ -454,7 +469,12 @@ def _run_steady(study, scenario, grid, members, tracker) -> dict:
             tracker.step(k * grid.size + i, total, f"{label}: {study.x} = {x:g}")
             s = scenario.replace(**member, **{study.x: float(x)})
             curve = amplitude_frequency(
-                s, [s.omega_f], directions=("up",), rtol=study.rtol, dt=study.dt
+                s,
+                [s.omega_f],
+                directions=("up",),
+                fidelity=study.fidelity,
+                rtol=study.rtol,
+                dt=study.dt,
             )
             c = curve.curves["up"]
             for m in values:
@@ -469,7 +489,7 @@ def _run_steady(study, scenario, grid, members, tracker) -> dict:
 def _run_energy(study, scenario, grid, members, tracker) -> dict:
     """Energy figures in paper and extended mode at each value of ``study.x``."""
     lines, warnings = [], []
-    fidelities = ("paper", "extended")
+    fidelities = ("paper", "extended") if study.fidelity == "both" else (study.fidelity,)
     for k, fidelity in enumerate(fidelities):
         part = tracker.part(k / len(fidelities), 1 / len(fidelities))
         curve = energy_vs_parameter(
@@ -507,7 +527,7 @@ def _check_overrides(spec: FigureSpec, overrides: dict) -> None:
                 )
 
 
-def _panel_data(spec: FigureSpec, panel: Panel, study: Study, grid, result: dict) -> dict:
+def _panel_data(panel: Panel, study: Study, grid, result: dict) -> dict:
     label, unit = QUANTITIES[study.x]
     several = len(panel.measures) > 1 and study.kind != ENERGY
     series = []
@@ -533,6 +553,52 @@ def _panel_data(spec: FigureSpec, panel: Panel, study: Study, grid, result: dict
         "has_jumps": any(s["jumps"] for s in series),
         "has_hysteresis": any(b["significant"] for b in bands),
     }  # fmt: skip
+
+
+def run_study(
+    study: Study,
+    scenario: Scenario,
+    panels: tuple[Panel, ...],
+    *,
+    quick: bool = False,
+    progress=None,
+    cancel=None,
+) -> dict:
+    """Run one study on ``scenario`` and return its panels as plain data.
+
+    Parameters
+    ----------
+    study : Study
+    scenario : Scenario
+        The base drive (a preset with overrides, or a well).
+    panels : tuple of Panel
+        Views of this study.
+    quick : bool
+        Use the study's quick grid and family.
+    progress, cancel : callables, optional
+
+    Returns
+    -------
+    dict
+        ``study`` (kind, x, family, tolerances, the scenario's parameters), ``panels`` (see
+        :func:`run_figure`), ``warnings``.
+    """
+    grid = np.array(study.quick_grid if quick else study.grid, dtype=float)
+    members = _members(study, quick)
+    result = _RUNNERS[study.kind](study, scenario, grid, members, Progress(progress, cancel))
+    return {
+        "study": {
+            "kind": study.kind,
+            "x": study.x,
+            "family": study.family,
+            "fidelity": study.fidelity,
+            "rtol": study.rtol,
+            "dt": study.dt,
+            "scenario": scenario.to_params(),
+        },
+        "panels": [_panel_data(p, study, grid, result) for p in panels],
+        "warnings": result["warnings"],
+    }
 
 
 def run_figure(
@@ -578,33 +644,24 @@ def run_figure(
     spec = figure_spec(name)
     _check_overrides(spec, overrides)
     tracker = Progress(progress, cancel)
-    studies, results, warnings = {}, {}, []
+    studies, panels, warnings = {}, {}, []
     for k, study in enumerate(spec.studies):
         scenario = presets.load(preset or study.preset, **overrides)
-        grid = np.array(study.quick_grid if quick else study.grid, dtype=float)
         part = tracker.part(k / len(spec.studies), 1 / len(spec.studies))
-        result = _RUNNERS[study.kind](study, scenario, grid, _members(study, quick), part)
-        results[study.key] = (grid, result)
-        warnings += [f"{study.key}: {w}" for w in result["warnings"]]
-        studies[study.key] = {
-            "preset": preset or study.preset,
-            "kind": study.kind,
-            "x": study.x,
-            "family": study.family,
-            "rtol": study.rtol,
-            "dt": study.dt,
-            "scenario": scenario.to_params(),
-        }
+        own = tuple(p for p in spec.panels if p.study == study.key)
+        out = run_study(study, scenario, own, quick=quick, progress=part.report, cancel=part.cancel)
+        studies[study.key] = {"preset": preset or study.preset, **out["study"]}
+        panels.update({p["key"]: p for p in out["panels"]})
+        warnings += [f"{study.key}: {w}" for w in out["warnings"]]
     tracker.report(1.0, f"{name} done")
-    panels = [_panel_data(spec, p, spec.study(p.study), *results[p.study]) for p in spec.panels]
     return {
         "figure": spec.name,
         "title": spec.title,
         "paper_claim": spec.paper_claim,
         "choices": spec.choices,
         "quick": quick,
-        "overrides": {k: v for k, v in overrides.items()},
+        "overrides": dict(overrides),
         "studies": studies,
-        "panels": panels,
+        "panels": [panels[p.key] for p in spec.panels],
         "warnings": warnings,
     }
