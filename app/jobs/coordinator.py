@@ -108,7 +108,7 @@ class Coordinator:
             self._stop.wait(self.settings.poll_interval)
 
     def run_until_idle(self, timeout: float = 60.0) -> None:
-        """Step until no job is queued or running (tests and ``bds worker --once``)."""
+        """Step in the calling thread until no job is queued or running (tests)."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             self.step()

@@ -149,3 +149,16 @@ def test_expired_lease_after_the_last_attempt_fails_the_job(engine, settings):
         queue.requeue_expired(session)
     job = _job(engine, job_id)
     assert job.status == "failed" and "lease expired" in job.error
+
+
+def test_a_job_over_its_time_budget_is_stopped_and_failed(engine, settings):
+    strict = settings.model_copy(update={"job_time_budget": 0.3})
+    coordinator = Coordinator(engine, strict, tasks=fake_tasks.FAKES)
+    coordinator.start(background=False)
+    job_id = _enqueue(engine, "slow", {"seconds": 30})
+    started = time.monotonic()
+    coordinator.run_until_idle(timeout=10)
+    coordinator.stop(grace=0)
+    job = _job(engine, job_id)
+    assert (job.status, job.error) == ("failed", "over the 0.3 s budget")
+    assert time.monotonic() - started < 5  # stopped long before the task's own 30 s
