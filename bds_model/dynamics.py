@@ -17,6 +17,10 @@ import math
 import numpy as np
 from numba import njit
 
+# IEEE-safe fast-math: contraction, reciprocals, reassociation; no nnan/ninf (the blow-up check
+# relies on isfinite)
+FAST = {"contract", "arcp", "reassoc", "nsz", "afn"}
+
 # ---- state indices -------------------------------------------------------------------------
 I_DELTA, I_THETA2, I_OMEGA1, I_OMEGA2, I_U = 0, 1, 2, 3, 4
 I_E_MOTOR, I_E_LOAD, I_E_CREEP, I_E_SLIP, I_E_DAMP, I_E_BRG = 5, 6, 7, 8, 9, 10
@@ -64,8 +68,10 @@ N_MECH = 5  # δ, θ2, ω1, ω2, u
     P_OMEGA_ARM,
     P_COS_PHI1,
     P_COS_PHI2,
-) = range(38)
-N_PARAM = 38
+    P_INV_J_ES,
+    P_INV_2ZEA,
+) = range(40)
+N_PARAM = 40
 
 LOAD_SYNTHETIC, LOAD_CRANK = 0.0, 1.0
 
@@ -94,17 +100,18 @@ N_DIAG = 16
 STATUS_OK, STATUS_NONFINITE, STATUS_SLIDING_FAILURE = 0, 1, 2
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def slip_angle_kernel(abs_s, F0, EA, span, R1, R2, mu, phi1, s_cap, guess):
     """Monotone Newton for α (see :func:`bds_model.belt.slip_angle`).
 
-    Returns (α, capped, e^{μα}); the exponential is reused by the Eq. 13 terms.
+    Returns (α, capped, e^{μα}, 1/(Lt + αR1), 1/(Lt + αR2)): the exponential is reused by the
+    Eq. 13 terms and the reciprocals give K1, K2 without further divisions.
     """
     if abs_s == 0.0:
-        return 0.0, False, 1.0
+        return 0.0, False, 1.0, 1.0 / span, 1.0 / span
     # no root below the cap beyond s_cap, the stretch that transmits Fe_max at α = φ1
     if abs_s > s_cap:
-        return phi1, True, math.exp(mu * phi1)
+        return phi1, True, math.exp(mu * phi1), 1.0 / (span + phi1 * R1), 1.0 / (span + phi1 * R2)
     alpha = min(max(guess, 0.0), phi1)
     for _ in range(60):
         e = math.exp(mu * alpha)
@@ -122,26 +129,42 @@ def slip_angle_kernel(abs_s, F0, EA, span, R1, R2, mu, phi1, s_cap, guess):
         # quadratic convergence: after a step below 1e-8 the error is ~1e-16 (rounding), and
         # e^{μα} follows to first order with an error of (μ·change)² ~ 1e-16
         if abs(change) <= 1e-8 * (1.0 + alpha):
-            return new, False, e * (1.0 + mu * change)
+            # first-order updates to `new`; the neglected terms are ~(1e-8)² relative
+            return (
+                new,
+                False,
+                e * (1.0 + mu * change),
+                a1 * (1.0 - R1 * change * a1),
+                a2 * (1.0 - R2 * change * a2),
+            )
         alpha = new
-    return alpha, False, math.exp(mu * alpha)
+    return alpha, False, math.exp(mu * alpha), 1.0 / (span + alpha * R1), 1.0 / (span + alpha * R2)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _series(x, mean, cos_c, sin_c):
-    """Fourier series value and derivative at x."""
+    """Fourier series value and derivative at x.
+
+    cos(kx), sin(kx) come from one sin/cos pair by the rotation recurrence (rounding grows
+    linearly with k: ~1e-15 at the 24 harmonics used for crank loads).
+    """
     value = mean
     slope = 0.0
+    if cos_c.size == 0:
+        return value, slope
+    c1 = math.cos(x)
+    s1 = math.sin(x)
+    ck = c1
+    sk = s1
     for k in range(cos_c.size):
         kk = k + 1.0
-        c = math.cos(kk * x)
-        s = math.sin(kk * x)
-        value += cos_c[k] * c + sin_c[k] * s
-        slope += kk * (sin_c[k] * c - cos_c[k] * s)
+        value += cos_c[k] * ck + sin_c[k] * sk
+        slope += kk * (sin_c[k] * ck - cos_c[k] * sk)
+        ck, sk = ck * c1 - sk * s1, sk * c1 + ck * s1
     return value, slope
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _sign(x):
     if x > 0.0:
         return 1.0
@@ -150,7 +173,7 @@ def _sign(x):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag):
     """Right-hand side dy/dt at (t, y); fills ``dy`` and the diagnostics ``diag``.
 
@@ -179,19 +202,28 @@ def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag)
         sliding = True
         du = 0.0
     s = u + p[P_GAMMA] * du
-    alpha, capped, e_mu_alpha = slip_angle_kernel(
-        abs(s), F0, EA, span, R1, R2, p[P_MU], p[P_PHI1], p[P_U_MAX], alpha_guess[0]
+    # warm start: α grows about in proportion to |s| (α ≈ 2EA|s|/(Lt F0 μ) while small)
+    guess = alpha_guess[0]
+    if alpha_guess[1] > 0.0:
+        guess *= abs(s) / alpha_guess[1]
+    alpha, capped, e_mu_alpha, inv1, inv2 = slip_angle_kernel(
+        abs(s), F0, EA, span, R1, R2, p[P_MU], p[P_PHI1], p[P_U_MAX], guess
     )
     alpha_guess[0] = alpha
-    K1 = z * EA / (span + alpha * R2)
-    K2 = z * EA / (span + alpha * R1)
+    alpha_guess[1] = abs(s)
+    K1 = z * EA * inv2
+    K2 = z * EA * inv1
     k_total = K1 + K2
     Fe = k_total * s
     fe_max = p[P_FE_MAX]
     if p[P_GROSS_SLIP] > 0.0 and abs(Fe) > fe_max:
         Fe = _sign(Fe) * fe_max
-    F1 = z * F0 + Fe * K1 / k_total
-    F2 = z * F0 - Fe * K2 / k_total
+    if Fe == k_total * s:
+        F1 = z * F0 + K1 * s
+        F2 = z * F0 - K2 * s
+    else:  # clipped at Fe_max: the spans share the transmitted force in stiffness ratio
+        F1 = z * F0 + Fe * K1 / k_total
+        F2 = z * F0 - Fe * K2 / k_total
 
     # elastic part of the force, at the same stiffness: the damping power is then exactly the
     # Kelvin-Voigt (C1' + C2') u̇² of MODEL.md §8.2 (less what the friction cap clips off)
@@ -206,10 +238,15 @@ def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag)
 
     # load at the crank (Eq. 22 or Eq. 15) and through the gearbox
     if p[P_LOAD_KIND] == LOAD_SYNTHETIC:
-        ph = p[P_PHASE0] + p[P_OMEGA_F] * t
-        sin_ph = math.sin(ph)
-        # Eq. 22 with 1 − cos 2φ = 2 sin²φ (one transcendental instead of two)
-        M_LT = p[P_M0] + p[P_M1] * sin_ph + 2.0 * p[P_M2] * sin_ph * sin_ph
+        # RK4 evaluates two stages at each of t + h/2 and t + h: reuse the load at a repeated t
+        if t == alpha_guess[2]:
+            M_LT = alpha_guess[3]
+        else:
+            sin_ph = math.sin(p[P_PHASE0] + p[P_OMEGA_F] * t)
+            # Eq. 22 with 1 − cos 2φ = 2 sin²φ (one transcendental instead of two)
+            M_LT = p[P_M0] + p[P_M1] * sin_ph + 2.0 * p[P_M2] * sin_ph * sin_ph
+            alpha_guess[2] = t
+            alpha_guess[3] = M_LT
     else:
         theta_c = y[I_THETA2] / p[P_I_BOX] + p[P_THETA_C0]
         M_LT, _ = _series(theta_c, p[P_LOAD_MEAN], load_cos, load_sin)
@@ -226,9 +263,7 @@ def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag)
     Q1f = 0.0
     Q2f = 0.0
     if p[P_FRICTION_TERMS] > 0.0:
-        q = F1 * (1.0 / e_mu_alpha - 1.0) / (alpha * R1 + span) + F2 * (e_mu_alpha - 1.0) / (
-            alpha * R2 + span
-        )
+        q = F1 * (1.0 / e_mu_alpha - 1.0) * inv1 + F2 * (e_mu_alpha - 1.0) * inv2
         Q1f = R1 * q
         Q2f = -R2 * q
 
@@ -243,13 +278,13 @@ def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag)
 
     dy[I_DELTA] = ddelta
     dy[I_THETA2] = omega2
-    dy[I_OMEGA1] = (M_ed - R1 * Fe + Q1f - M_brg1) / p[P_J_ES]
+    dy[I_OMEGA1] = (M_ed - R1 * Fe + Q1f - M_brg1) * p[P_INV_J_ES]
     dy[I_OMEGA2] = (R2 * Fe - M_bf + Q2f - 0.5 * dJ * omega2 * omega2 - M_brg2) / J
     dy[I_U] = du
 
     # powers (Eq. 20 and MODEL.md §8)
     P_L = M_bf * omega2
-    P_s = Fe * Fe * (R1 * omega1 + R2 * omega2) / (2.0 * z * EA)
+    P_s = Fe * Fe * (R1 * omega1 + R2 * omega2) * p[P_INV_2ZEA]
     P_slip = Fe * (ddelta - du)
     P_damp = (Fe - f_elastic) * du
     P_brg = M_brg1 * omega1 + M_brg2 * omega2
@@ -289,7 +324,15 @@ def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag)
     diag[D_SLIDING] = 1.0 if sliding else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
+def scratch_state():
+    """Per-integration cache: [α, |s| of the last solve, t and M_LT of the last load call]."""
+    cache = np.zeros(4)
+    cache[2] = np.nan
+    return cache
+
+
+@njit(cache=True, fastmath=FAST)
 def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_cos, load_sin, j_cos, j_sin, out, diag_out):
     """Fixed-step classical RK4 from (t0, y0), recording every ``stride`` steps.
 
@@ -318,7 +361,7 @@ def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_cos, load_sin, j_cos, j_s
     tmp = np.empty(N_STATE)
     diag = np.empty(N_DIAG)
     scratch = np.empty(N_DIAG)
-    guess = np.zeros(1)
+    guess = scratch_state()
     armed = y[I_OMEGA2] > p[P_OMEGA_ARM]
     u_max = p[P_U_MAX]
     clamp = p[P_GROSS_SLIP] > 0.0
@@ -331,6 +374,7 @@ def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_cos, load_sin, j_cos, j_s
     h2 = 0.5 * dt
     for step in range(n_steps):
         t = t0 + step * dt
+        t_next = t0 + (step + 1) * dt  # the next step's t exactly, so the load cache hits
         rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, guess, k1, diag)
         if diag[D_CAPPED] > 0.0:
             capped_steps += 1
@@ -344,7 +388,7 @@ def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_cos, load_sin, j_cos, j_s
         rhs_kernel(t + h2, tmp, p, load_cos, load_sin, j_cos, j_sin, guess, k3, scratch)
         for i in range(N_STATE):
             tmp[i] = y[i] + dt * k3[i]
-        rhs_kernel(t + dt, tmp, p, load_cos, load_sin, j_cos, j_sin, guess, k4, scratch)
+        rhs_kernel(t_next, tmp, p, load_cos, load_sin, j_cos, j_sin, guess, k4, scratch)
         finite = True
         for i in range(N_STATE):
             y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
@@ -363,7 +407,7 @@ def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_cos, load_sin, j_cos, j_s
         elif armed and y[I_OMEGA2] <= 0.0:
             failed = True
         if (step + 1) % stride == 0 or step + 1 == n_steps or failed:
-            rhs_kernel(t + dt, y, p, load_cos, load_sin, j_cos, j_sin, guess, tmp, scratch)
+            rhs_kernel(t_next, y, p, load_cos, load_sin, j_cos, j_sin, guess, tmp, scratch)
             out[row, :] = y
             diag_out[row, :] = scratch
             row += 1
@@ -372,7 +416,7 @@ def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_cos, load_sin, j_cos, j_s
     return STATUS_OK, row, capped_steps, sliding_steps, n_steps
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def periodic_rhs(t, y, p):
     """dy/dt of the mechanical state (δ, θ2, ω1, ω2) for shooting and Floquet analysis.
 
@@ -385,7 +429,7 @@ def periodic_rhs(t, y, p):
     full[I_U] = y[I_DELTA]
     dy = np.empty(N_STATE)
     diag = np.empty(N_DIAG)
-    guess = np.zeros(1)
+    guess = scratch_state()
     empty = np.zeros(0)
     rhs_kernel(t, full, p, empty, empty, empty, empty, guess, dy, diag)
     out = np.empty(4)

@@ -89,6 +89,8 @@ def parameter_vector(scenario: Scenario, fidelity: str, load_phase0: float = 0.0
     p[dyn.P_OMEGA_ARM] = 0.2 * s.omega_ref
     p[dyn.P_COS_PHI1] = math.cos(g.phi1)
     p[dyn.P_COS_PHI2] = math.cos(g.phi2)
+    p[dyn.P_INV_J_ES] = 1.0 / s.J_es
+    p[dyn.P_INV_2ZEA] = 1.0 / (2.0 * s.z * s.EA)
     return p, load_cos, load_sin, j_cos, j_sin
 
 
@@ -492,7 +494,7 @@ def simulate(
 def _simulate_dop853(
     scenario, fidelity, y0, t_end, t_sample, p, lc, ls, jc, js, rtol, atol, dt, phase0
 ):
-    guess = np.zeros(1)
+    guess = dyn.scratch_state()
     dy = np.empty(dyn.N_STATE)
     diag = np.empty(dyn.N_DIAG)
 

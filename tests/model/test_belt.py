@@ -52,7 +52,11 @@ def test_reverse_flow_is_symmetric():
 def test_compiled_solver_matches_reference_from_any_warm_start(s, guess):
     ref, capped = belt.slip_angle(s, F0, EA, SPAN, R1, R2, MU, PHI1)
     s_cap = belt.stretch_at_max_tension(F0, EA, Z, SPAN, R1, R2, MU, PHI1)
-    alpha, kcapped, e = dynamics.slip_angle_kernel(s, F0, EA, SPAN, R1, R2, MU, PHI1, s_cap, guess)
+    alpha, kcapped, e, inv1, inv2 = dynamics.slip_angle_kernel(
+        s, F0, EA, SPAN, R1, R2, MU, PHI1, s_cap, guess
+    )
     assert kcapped == capped
     assert alpha == pytest.approx(ref, rel=1e-12, abs=1e-15)
     assert e == pytest.approx(np.exp(MU * alpha), rel=1e-14)
+    assert inv1 == pytest.approx(1 / (SPAN + alpha * R1), rel=1e-14)
+    assert inv2 == pytest.approx(1 / (SPAN + alpha * R2), rel=1e-14)
