@@ -316,7 +316,7 @@ _FIGURES = (
                 ENERGY,
                 "F0",
                 _grid(150, 8000, 16, True),
-                (200.0, 400.0, 4000.0),
+                (300.0, 340.0, 450.0, 4000.0),
                 log_x=True,
                 fidelity="both",
             ),
@@ -522,7 +522,7 @@ def _check_overrides(spec: FigureSpec, overrides: dict) -> None:
         for varied in (study.x, study.family):
             if varied in overrides:
                 raise ValueError(
-                    f"{varied} = {overrides[varied]!r} cannot be set: {spec.name} varies {varied} "
+                    f"{varied} = {overrides[varied]:g} cannot be set: {spec.name} varies {varied} "
                     f"itself (study {study.key!r})"
                 )
 
