@@ -15,6 +15,9 @@
     A_K1: "equivalent stiffness amplitude A_K1 [N/m]",
   };
 
+  const NO_SWEEP = "Amplitude-frequency sweeps need the paper's synthetic load (Eq. 22); " +
+    "this report has none (a dynamometer-card load or a recommend-only analysis).";
+
   function layout(title, xTitle, yTitle, extra = {}) {
     return {
       title: { text: title, font: { size: 15 } },
@@ -68,7 +71,7 @@
 
   /** Amplitude against load frequency of one measure, up and down sweeps, jumps, bands. */
   function amplitudeFrequency(result, measure, title) {
-    if (!result) return { data: [], empty: "The report has no amplitude-frequency section." };
+    if (!result) return { data: [], empty: NO_SWEEP };
     const variable = result.variable === "omega_J" ? "inertia frequency ω_J" : "load frequency ω_f";
     const fig = { data: sweepTraces(result, measure),
       layout: layout(title, `${variable} [rad/s]`, MEASURE_LABEL[measure] || measure) };
@@ -132,7 +135,7 @@
 
   function energyLoad(result) {
     const points = (result && result.points) || [];
-    if (!points.length) return { data: [], empty: "The report has no energy-vs-load data." };
+    if (!points.length) return { data: [], empty: NO_SWEEP.replace("Amplitude-frequency sweeps", "Load sweeps") };
     const x = points.map((p) => p.value);
     const fig = { data: [
       { type: "scatter", mode: "lines+markers", x, y: points.map((p) => p.loss_percent), name: "loss", line: { color: COLORS.up } },

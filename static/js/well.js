@@ -12,9 +12,8 @@
     quick: {
       simulate: { periods: 1, n_out: 800 },
       amplitude_frequency: { n_frequencies: 6, f_min: 2, f_max: 20 },
-      energy_vs_preload: { n_preloads: 5 },
       energy_vs_load: { n_loads: 4 },
-      recommend: {},
+      recommend: { n_preloads: 12 },
     },
     standard: {},
   };

@@ -140,10 +140,16 @@ class Watched:
 
     console_errors: list[str] = field(default_factory=list)
     external_requests: list[str] = field(default_factory=list)
+    expected: list[str] = field(default_factory=list)
+
+    def expect_error(self, text: str) -> None:
+        """Allow console errors containing ``text`` (the browser logs every 4xx response)."""
+        self.expected.append(text)
 
     def assert_clean(self) -> None:
         assert self.external_requests == [], f"requests left 127.0.0.1: {self.external_requests}"
-        assert self.console_errors == [], f"console errors: {self.console_errors}"
+        unexpected = [e for e in self.console_errors if not any(x in e for x in self.expected)]
+        assert unexpected == [], f"console errors: {unexpected}"
 
 
 def _route(watched: Watched):
