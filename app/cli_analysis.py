@@ -188,15 +188,27 @@ def cmd_presets(args) -> int:
     return 0
 
 
+def _energy_of(result) -> dict | None:
+    """Energy figures of a run, or None when it failed or is shorter than a load period."""
+    if not result.ok:
+        return None
+    try:
+        return energy_consumption(result).to_dict()
+    except ValueError:
+        return None
+
+
 def cmd_simulate(args) -> int:
     s = scenario_from(args)
     t_end = args.t_end if args.t_end is not None else 3 * s.load_period
     r = simulate(s, t_end, dt=args.dt, fidelity=args.fidelity, initial=args.initial,
                  n_out=args.samples)  # fmt: skip
-    energy = energy_consumption(r).to_dict() if r.ok else None
+    energy, notes = _energy_of(r), list(r.warnings)
+    if energy is None:
+        notes.append("no energy figures: the run failed or covers less than one load period")
     series = {k: [float(v) for v in getattr(r, k)] for k in SERIES_FIELDS}
     data = {"scenario": s.to_params(), "fidelity": r.fidelity, "ok": r.ok,
-            "warnings": list(r.warnings), "units": SERIES_UNITS, "energy": energy,
+            "warnings": notes, "units": SERIES_UNITS, "energy": energy,
             "series": series}  # fmt: skip
     header = [f"{k} [{SERIES_UNITS[k]}]" for k in SERIES_FIELDS]
     summary = f"simulated {t_end:g} s ({r.fidelity}), ok={r.ok}"
@@ -206,7 +218,7 @@ def cmd_simulate(args) -> int:
         )
     emit(args, data, lambda: _csv_text(header, zip(*series.values(), strict=True)),
          lambda: html_page("Simulation", [charts.time_series({"series": series})],
-                           list(r.warnings)), summary)  # fmt: skip
+                           notes), summary)  # fmt: skip
     return 0
 
 

@@ -32,6 +32,7 @@ FREQUENCY, STEADY, ENERGY = "frequency", "steady", "energy"
 
 # quantity name -> (axis label, unit)
 QUANTITIES: dict[str, tuple[str, str]] = {
+    **{k: (v[4], v[3]) for k, v in PARAMETER_BOUNDS.items()},
     "omega_f": ("load frequency ω_f", "rad/s"),
     "omega_J": ("inertia frequency ω_J", "rad/s"),
     "A_theta1": ("driving-pulley angle amplitude A_θ1", "rad"),
@@ -44,7 +45,6 @@ QUANTITIES: dict[str, tuple[str, str]] = {
     "eta_ec_energy_percent": ("η_ec,E, paper mode (energy-weighted)", "%"),
     "loss_percent": ("total belt-drive loss, extended mode", "%"),
     "gross_slip_fraction": ("gross-slip time fraction, extended mode", "-"),
-    **{k: (v[4], v[3]) for k, v in PARAMETER_BOUNDS.items()},
 }
 # energy measure -> fidelity that produces it
 ENERGY_MEASURES = {

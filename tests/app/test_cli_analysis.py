@@ -1,0 +1,113 @@
+"""The analysis commands of `bds`: files with real values, axis titles with units, errors."""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+
+import pytest
+
+from app.cli import main
+from app.cli_analysis import parse_set
+
+
+def _run(*argv) -> int:
+    return main(list(argv))
+
+
+def _page(path) -> str:
+    """An HTML page with Plotly's JSON \\uXXXX escapes decoded (it writes / as \\u002f)."""
+    return re.sub(r"\\u([0-9a-fA-F]{4})", lambda m: chr(int(m.group(1), 16)), path.read_text())
+
+
+def test_presets_lists_the_paper_cases(capsys, tmp_path):
+    out = tmp_path / "p.json"
+    assert _run("presets", "--json", str(out)) == 0
+    data = json.loads(out.read_text())
+    assert {p["name"] for p in data["presets"]} >= {"sec323", "sec41", "sec42"}
+    assert [f["name"] for f in data["figures"]][0] == "fig9"
+
+
+def test_simulate_writes_series_with_units(tmp_path):
+    j, c, h = tmp_path / "s.json", tmp_path / "s.csv", tmp_path / "s.html"
+    code = _run("simulate", "--preset", "sec323", "--set", "F0=2500", "--t-end", "1.26",
+                "--json", str(j), "--csv", str(c), "--html", str(h))  # fmt: skip
+    assert code == 0
+    data = json.loads(j.read_text())
+    assert data["scenario"]["F0"] == 2500.0 and data["ok"]
+    omega1 = data["series"]["omega1"]
+    # the motor runs near its rated speed 667 rpm = 69.8 rad/s (slip below 15 %)
+    assert 0.85 * 78.54 < sum(omega1) / len(omega1) < 78.54
+    rows = list(csv.reader(c.open()))
+    assert rows[0][:4] == ["t [s]", "theta1 [rad]", "theta2 [rad]", "omega1 [rad/s]"]
+    assert len(rows) == len(omega1) + 1
+    page = _page(h)
+    assert "plotly" in page.lower() and "t [s]" in page and "speed [rad/s]" in page
+    assert "<script src=" not in page  # plotly.js embedded, nothing fetched: works offline
+
+
+def test_sweep_json_csv_html_have_values_and_axis_units(tmp_path):
+    j, c, h = tmp_path / "w.json", tmp_path / "w.csv", tmp_path / "w.html"
+    grid = ("--from", "140", "--to", "180", "--points", "5", "--measures", "A_delta")
+    outputs = ("--json", str(j), "--csv", str(c), "--html", str(h))
+    code = _run("sweep", "--set", "J_b1=0", *grid, *outputs)
+    assert code == 0
+    panel = json.loads(j.read_text())["panels"][0]
+    assert panel["x"]["values"] == [140.0, 150.0, 160.0, 170.0, 180.0]
+    up = next(s for s in panel["series"] if s["sweep"] == "up")["y"]
+    assert max(up) == up[2]  # the belt-mode peak at ω_n/2 ≈ 160 rad/s
+    assert 1e-4 < max(up) < 1e-2  # stretch of a fraction of a millimetre [m]
+    rows = list(csv.DictReader(c.open()))
+    assert {r["sweep"] for r in rows} == {"up", "down"} and rows[0]["y_unit"] == "m"
+    page = _page(h)
+    assert "load frequency ω_f [rad/s]" in page and "belt stretch amplitude A_δ [m]" in page
+
+
+def test_energy_and_figure_commands(tmp_path):
+    j = tmp_path / "e.json"
+    assert _run("energy", "--values", "2000,6000", "--fidelity", "extended", "--json", str(j)) == 0
+    panel = json.loads(j.read_text())["panels"][0]
+    loss = panel["series"][0]["y"]
+    assert panel["y"]["unit"] == "%" and loss[1] > loss[0] > 0  # bearings: more tension, more loss
+    h = tmp_path / "f.html"
+    assert _run("figure", "fig19", "--quick", "--html", str(h), "--json", str(j)) == 0
+    assert json.loads(j.read_text())["figure"] == "fig19"
+    page = _page(h)
+    assert "synthetic crank torque: second harmonic amplitude [N*m]" in page
+    assert "energy consumption [%]" in page
+
+
+def test_recommend_writes_points_and_chart(tmp_path):
+    j, c = tmp_path / "r.json", tmp_path / "r.csv"
+    code = _run("recommend", "--preloads", "400,1000,3000", "--json", str(j), "--csv", str(c))
+    assert code == 0
+    data = json.loads(j.read_text())
+    assert data["feasible"] and 400 <= data["preload"] <= 3000
+    assert list(csv.reader(c.open()))[0][:3] == ["F0 [N]", "a [m]", "loss_percent [%]"]
+
+
+def test_set_errors_name_the_parameter(capsys):
+    assert _run("simulate", "--set", "Ex=3") == 2
+    assert "Ex" in capsys.readouterr().err
+    assert _run("simulate", "--set", "E=abc") == 2
+    assert "error: --set E: 'abc' is not a number" in capsys.readouterr().err
+    assert _run("simulate", "--set", "E=-1") == 2
+    assert "E = -1 Pa is outside the allowed range" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="expected NAME=VALUE"):
+        parse_set(["F0"])
+
+
+def test_well_file_drives_the_simulation(tmp_path):
+    from bds_model.well import example_wells
+
+    well = example_wells()[0]
+    path = tmp_path / "well.json"
+    path.write_text(well.model_dump_json())
+    out = tmp_path / "s.json"
+    assert _run("simulate", "--well", str(path), "--samples", "200", "--json", str(out)) == 0
+    data = json.loads(out.read_text())
+    assert data["scenario"]["D1"] == pytest.approx(well.drive.motor_sheave_diameter)
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    assert _run("simulate", "--well", str(bad)) == 2
