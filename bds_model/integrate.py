@@ -15,7 +15,8 @@ from .scenario import Scenario
 
 FIDELITIES = ("paper", "extended")
 INITIAL_STATES = ("operating_point", "zero")
-METHODS = ("rk4", "dop853")
+METHODS = ("rk4", "dop853", "lsoda")
+_IVP_METHODS = {"dop853": "DOP853", "lsoda": "LSODA"}
 RK4_STABILITY = 2.5  # |λ dt| limit used for the belt mode (RK4's own is 2.78 on the imaginary axis)
 DEFAULT_MAX_SAMPLES = 20_000
 
@@ -417,9 +418,10 @@ def simulate(
         terms on, no gross slip, no bearings). `extended`: gross slip and bearing losses.
     initial : {"operating_point", "zero"}
         Quasi-static state at the mean load, or start-up from rest.
-    method : {"rk4", "dop853"}
-        Compiled fixed-step RK4, or scipy's adaptive DOP853 (accuracy reference; no gross-slip
-        clamp, so use it in `paper` mode or below the slip threshold).
+    method : {"rk4", "dop853", "lsoda"}
+        Compiled fixed-step RK4, or scipy's adaptive DOP853 (accuracy reference) or LSODA (for
+        the benchmarks); the scipy paths have no gross-slip clamp, so use them in `paper` mode
+        or below the slip threshold.
     n_out : int, optional
         Number of recorded samples (default: every step up to 20,000 samples).
     state0 : ndarray, optional
@@ -427,7 +429,7 @@ def simulate(
     load_phase0 : float
         Synthetic load phase at t = 0 [rad].
     rtol, atol : float
-        DOP853 tolerances.
+        scipy tolerances.
 
     Notes
     -----
@@ -473,7 +475,8 @@ def simulate(
             sliding / max(steps_done, 1),
             load_phase0,
         )
-    return _simulate_dop853(
+    return _simulate_ivp(
+        method,
         scenario,
         fidelity,
         y0,
@@ -491,8 +494,8 @@ def simulate(
     )
 
 
-def _simulate_dop853(
-    scenario, fidelity, y0, t_end, t_sample, p, lc, ls, jc, js, rtol, atol, dt, phase0
+def _simulate_ivp(
+    method, scenario, fidelity, y0, t_end, t_sample, p, lc, ls, jc, js, rtol, atol, dt, phase0
 ):
     guess = dyn.scratch_state()
     dy = np.empty(dyn.N_STATE)
@@ -504,8 +507,19 @@ def _simulate_dop853(
 
     n = int(round(t_end / t_sample))
     t_eval = np.linspace(0.0, n * t_sample, n + 1)
+    # error control on the motion only: the energy quadratures do not feed back, and the paper's
+    # ∫P_s/P_in integrand is singular where the load power changes sign (P_in → 0)
+    atol_vector = np.full(dyn.N_STATE, 1e30)
+    atol_vector[: dyn.N_MECH] = atol
+    rtol_vector = rtol
     sol = solve_ivp(
-        rhs, (0.0, t_eval[-1]), y0, method="DOP853", t_eval=t_eval, rtol=rtol, atol=atol
+        rhs,
+        (0.0, t_eval[-1]),
+        y0,
+        method=_IVP_METHODS[method],
+        t_eval=t_eval,
+        rtol=rtol_vector,
+        atol=atol_vector,
     )
     if not sol.success:
         raise RuntimeError(f"solve_ivp failed: {sol.message}")
@@ -518,7 +532,7 @@ def _simulate_dop853(
         status = dyn.STATUS_NONFINITE
     capped = float(np.mean(diags[:, dyn.D_CAPPED] > 0))
     return _assemble(
-        scenario, fidelity, "dop853", dt, sol.t, states, diags, status, capped, 0.0, phase0
+        scenario, fidelity, method, dt, sol.t, states, diags, status, capped, 0.0, phase0
     )
 
 

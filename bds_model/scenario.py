@@ -157,10 +157,11 @@ class Scenario:
 
     @property
     def load_period(self) -> float:
-        """Period of the load: 2π/ω_f, or one nominal crank turn for crank-angle loads [s]."""
+        """Period of the load: 2π/ω_f, or one crank turn at the rated motor speed [s]."""
         if self.crank_load is None:
             return 2 * math.pi / self.omega_f
-        return 2 * math.pi * self.i_box / self.omega_ref
+        rated_driven_speed = 2 * math.pi * self.nH / 60 * self.D1 / self.D2
+        return 2 * math.pi * self.i_box / rated_driven_speed
 
     # ---- flat parameter view ------------------------------------------------------------
     def to_params(self) -> dict[str, float]:

@@ -93,9 +93,15 @@ class EnergyCurve:
         }
 
 
+# Crank-angle loads repeat per crank turn, which motor slip makes longer than the nominal
+# period; simulate this many extra periods so the measurement still gets whole ones.
+SLIP_MARGIN_PERIODS = 0.3
+
+
 def simulated_time(scenario: Scenario, settle_periods: float, measure_periods: int) -> float:
     """Run length covering the settling and whole measured load periods [s]."""
-    return (settle_periods + measure_periods) * scenario.load_period * (1.02)
+    margin = 0.0 if scenario.crank_load is None else SLIP_MARGIN_PERIODS
+    return (settle_periods + measure_periods + margin) * scenario.load_period
 
 
 def energy_point(

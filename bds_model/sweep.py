@@ -254,6 +254,8 @@ class _Stepper:
     dt: float | None
     state: np.ndarray | None = None
     phase: float = 0.0
+    method: str = "rk4"
+    ivp_rtol: float = 1e-8
 
     def run(
         self, s: Scenario, duration: float, record: bool, align: bool = False
@@ -283,6 +285,9 @@ class _Stepper:
             state0=self.state,
             load_phase0=self.phase,
             n_out=steps + 1 if record else 2,
+            method=self.method,
+            rtol=self.ivp_rtol,
+            atol=self.ivp_rtol * 1e-3,
         )
         self.state = r.final_state
         self.phase = math.remainder(r.final_load_phase, 2 * math.pi)
@@ -403,6 +408,8 @@ def amplitude_frequency(
     max_windows: int = 8,
     hysteresis_rtol: float = 1e-3,
     floquet: bool = False,
+    method: str = "rk4",
+    ivp_rtol: float = 1e-8,
     progress=None,
     cancel=None,
 ) -> AmplitudeFrequencyCurve:
@@ -434,6 +441,10 @@ def amplitude_frequency(
     floquet : bool
         Also shoot the periodic orbit at every point and report its Floquet stability
         (synthetic load with constant J, no gross slip).
+    method : {"rk4", "dop853"}
+        Integrator (DOP853 is the accuracy reference and the benchmark's comparison).
+    ivp_rtol : float
+        DOP853 relative tolerance [-].
     progress : callable(fraction, message), optional
     cancel : callable() -> bool, optional
         Polled between frequency steps; True raises :class:`bds_model.progress.Cancelled`.
@@ -463,7 +474,7 @@ def amplitude_frequency(
         raise ValueError(
             "floquet=True needs a time-periodic system: constant J (J_b1 = 0) and an omega_f sweep"
         )
-    stepper = _Stepper(scenario, fidelity, dt)
+    stepper = _Stepper(scenario, fidelity, dt, method=method, ivp_rtol=ivp_rtol)
     tracker = Progress(progress, cancel)
     curves = {}
     for k, direction in enumerate(directions):

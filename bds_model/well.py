@@ -64,7 +64,9 @@ from .validation import check_range
 
 N_CRANK_POINTS = 720  # crank-angle grid of one turn for card mapping and fits [-]
 N_HARMONICS = 24  # Fourier harmonics of M_LT(θc) and J_bs(θc) [-]
-_QUANTITY_TEXT = re.compile(r"^\s*([-+0-9.eE]+)\s*(\S.*)$")
+# "24 in", "1.2e3 lbf" or a bare number (SI); the unit must not start with a digit, so "0.6096"
+# is not read as 0.609 in unit "6"
+_QUANTITY_TEXT = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([^\s\d.+-].*)?$")
 
 
 # ---- quantities with units --------------------------------------------------------------------
@@ -78,7 +80,7 @@ def _converter(quantity: str, low, high, low_inclusive: bool, high_inclusive: bo
             match = _QUANTITY_TEXT.match(value)
             if match is None:
                 raise ValueError(f"{name}: {value!r} is not a number followed by a unit")
-            value = {"value": float(match.group(1)), "unit": match.group(2)}
+            value = {"value": float(match.group(1)), "unit": match.group(2) or base}
         if isinstance(value, dict):
             if set(value) - {"value", "unit"} or "value" not in value:
                 raise ValueError(f"{name}: give a number [{base}] or {{'value': x, 'unit': u}}")

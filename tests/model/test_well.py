@@ -88,6 +88,12 @@ def test_units_accepted_in_three_spellings():
     assert a.drive.motor_sheave_diameter == pytest.approx(c.drive.motor_sheave_diameter)
 
 
+def test_bare_number_text_is_si_not_a_number_and_a_digit_unit():
+    # "0.3048" once parsed as 0.304 in unit "8"
+    assert _config(drive={"motor_sheave_diameter": "0.3048"}).drive.motor_sheave_diameter == 0.3048
+    assert _config(drive={"motor_sheave_diameter": "1.2e-1 m"}).drive.motor_sheave_diameter == 0.12
+
+
 # ---- validation messages ----------------------------------------------------------------------
 def _message(**sections) -> str:
     with pytest.raises(ValidationError) as info:
