@@ -434,6 +434,66 @@ def _as_state(y0) -> np.ndarray:
     return y
 
 
+@dataclass(frozen=True)
+class _ShootingPoint:
+    """One Newton iterate: initial state, period, end state, monodromy and residual."""
+
+    condition: _Condition
+    y0: np.ndarray
+    period: float
+    yT: np.ndarray
+    phi: np.ndarray
+    r: np.ndarray
+    residual: float
+
+    @classmethod
+    def evaluate(cls, integrator, condition, y0, period, p) -> _ShootingPoint:
+        try:
+            yT, phi = integrator.with_monodromy(y0, period, p)
+        except RuntimeError:  # the integration failed: no usable period map here
+            yT, phi = np.full_like(y0, np.nan), np.full((y0.size, y0.size), np.nan)
+        r = condition.residual(y0, yT)
+        residual = float(np.max(np.abs(r)))
+        return cls(condition, y0, period, yT, phi, r, residual if np.isfinite(residual) else np.inf)
+
+    def converged(self, tol: float) -> bool:
+        return self.residual <= tol * self.condition.scale(self.y0)
+
+    def newton_step(self, rhs, p) -> np.ndarray:
+        """Step in (unknown state components[, period]) solving the linearised condition."""
+        c = self.condition
+        jacobian = (self.phi - np.eye(self.y0.size))[np.ix_(c.periodic, c.unknown)]
+        if c.free_period:
+            end_rate = np.asarray(rhs(self.period, self.yT, p), float)[c.periodic]
+            jacobian = np.column_stack([jacobian, end_rate])
+        return np.linalg.solve(jacobian, -self.r)
+
+    def moved(self, step, fraction) -> tuple[np.ndarray, float]:
+        y = self.y0.copy()
+        y[self.condition.unknown] += fraction * step[: self.condition.unknown.size]
+        period = self.period + fraction * step[-1] if self.condition.free_period else self.period
+        return y, period
+
+
+def _backtrack(integrator, condition, point, step, p, tol, halvings=6):
+    """Take the Newton step, halved until the residual drops (far from the orbit the full
+    step can overshoot into a region where the integration blows up)."""
+    # Cap the step at ten times the size of the state: a far-off Newton step on a stiffening
+    # nonlinearity (x³) sends the integrator into states where it crawls or overflows.
+    reach = np.max(
+        np.abs(step[: condition.unknown.size]) / (1.0 + np.abs(point.y0[condition.unknown]))
+    )
+    fraction = min(1.0, 10.0 / reach) if reach > 0 else 1.0
+    for _ in range(halvings + 1):
+        y, period = point.moved(step, fraction)
+        if period > 0.0:
+            trial = _ShootingPoint.evaluate(integrator, condition, y, period, p)
+            if trial.residual < point.residual or trial.converged(tol):
+                return trial
+        fraction *= 0.5
+    return None
+
+
 def shoot_periodic_orbit(
     rhs: Rhs,
     y0,
@@ -451,6 +511,7 @@ def shoot_periodic_orbit(
     steps_per_period: int = 256,
     tol: float = 1e-10,
     max_iter: int = 20,
+    settle_periods: int = 0,
 ) -> PeriodicOrbit:
     """Find a periodic orbit by Newton's method on the period map.
 
@@ -485,11 +546,19 @@ def shoot_periodic_orbit(
         Convergence: max |y(T) − y(0) − drift| <= tol·(1 + max |y(0)|) [-].
     max_iter : int
         Newton iteration limit [-].
+    settle_periods : int
+        Periods integrated from ``y0`` before Newton, to bring a poor guess (e.g. the orbit of
+        a neighbouring frequency past a fold) into the attracting orbit's neighbourhood [-].
 
     Returns
     -------
     PeriodicOrbit
         Not raising when Newton fails: check ``converged``.
+
+    Notes
+    -----
+    Newton steps are capped so that no unknown moves by more than 10 (1 + its own magnitude), then
+    halved (up to 6 times) until the residual decreases.
     """
     y = _as_state(y0)
     p = _as_params(params)
@@ -497,29 +566,29 @@ def shoot_periodic_orbit(
     check_positive("tol", tol)
     integrator = _Integrator.create(rhs, jac, method, rtol, atol, steps_per_period)
     condition = _Condition.create(y.size, periodic_mask, drift, free_period, phase_index)
+    for _ in range(int(settle_periods)):
+        y[condition.periodic] = (integrator.end_state(y, T, p) - condition.drift)[
+            condition.periodic
+        ]
+    point = _ShootingPoint.evaluate(integrator, condition, y, T, p)
     iterations = 0
-    while True:
-        yT, phi = integrator.with_monodromy(y, T, p)
-        r = condition.residual(y, yT)
-        residual = float(np.max(np.abs(r)))
-        converged = bool(np.isfinite(residual) and residual <= tol * condition.scale(y))
-        if converged or iterations >= max_iter or not np.isfinite(residual):
-            break
-        jacobian = (phi - np.eye(y.size))[np.ix_(condition.periodic, condition.unknown)]
-        if free_period:
-            end_rate = np.asarray(rhs(T, yT, p), float)[condition.periodic]
-            jacobian = np.column_stack([jacobian, end_rate])
+    while not point.converged(tol) and iterations < max_iter:
         try:
-            step = np.linalg.solve(jacobian, -r)
+            step = point.newton_step(rhs, p)
         except np.linalg.LinAlgError:
             break
-        y[condition.unknown] += step[: condition.unknown.size]
-        if free_period:
-            T += step[-1]
-            if T <= 0.0:
-                break
-        iterations += 1
-    mu = _multipliers(condition, phi)
+        if not np.all(np.isfinite(step)):
+            break
+        trial = _backtrack(integrator, condition, point, step, p, tol)
+        if trial is None:
+            break
+        point, iterations = trial, iterations + 1
+    y, T, phi, residual = point.y0, point.period, point.phi, point.residual
+    converged = point.converged(tol)
+    if np.all(np.isfinite(phi)):
+        mu = _multipliers(condition, phi)
+    else:
+        mu = np.full(condition.periodic.size - int(free_period), np.nan + 0j)
     return PeriodicOrbit(
         state0=y,
         period=float(T),
@@ -781,7 +850,10 @@ def _correct(problem: _BranchProblem, x_pred, tangent, tol, max_iter):
     """Newton from x_pred on G = 0 plus the arclength plane (or fixed λ when tangent is None)."""
     x = x_pred.copy()
     for iteration in range(max_iter + 1):
-        G, A, phi, y0 = problem.evaluate(x)
+        try:
+            G, A, phi, y0 = problem.evaluate(x)
+        except RuntimeError:  # integration failed: treat as a failed correction
+            break
         residual = float(np.max(np.abs(G)))
         if not np.isfinite(residual):
             break
