@@ -1,0 +1,16 @@
+"""Run every benchmark in turn (``make bench``); figures go to stdout for docs/performance.md."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).parent
+SCRIPTS = ("bench_model.py", "bench_periodic.py", "bench_batch.py")
+
+if __name__ == "__main__":
+    extra = sys.argv[1:]
+    for script in SCRIPTS:
+        print(f"\n=== {script} ===", flush=True)
+        subprocess.run([sys.executable, str(HERE / script), *extra], check=True)
