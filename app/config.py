@@ -7,7 +7,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import Literal
 
-from pydantic import Field, SecretStr
+from pydantic import Field, SecretStr, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
@@ -25,7 +25,15 @@ class Settings(BaseSettings):
     dask_scheduler: str | None = Field(None, description="Dask scheduler address (dask executor)")
     host: str = "127.0.0.1"
     port: int = Field(8000, ge=0, le=65535)
-    api_token: SecretStr | None = Field(None, description="Bearer token for mutating endpoints")
+    api_token: SecretStr | None = Field(
+        None, description="Bearer token; required for every request (reads too, see public_read)"
+    )
+    public_read: bool = Field(
+        False, description="With a token set, let GET/HEAD requests through without it"
+    )
+    cors_origins: list[str] = Field(
+        default_factory=list, description="Origins allowed cross-origin (CORS); empty = off"
+    )
     embed_worker: bool = Field(True, description="Run the job coordinator inside `bds serve`")
     load_examples: bool = Field(True, description="Load the example wells into an empty database")
 
@@ -41,6 +49,14 @@ class Settings(BaseSettings):
     lease_seconds: float = Field(30.0, gt=0, description="A running job's lease [s]")
     max_attempts: int = Field(3, ge=1, description="Runs of a job before a crash fails it")
     poll_interval: float = Field(0.2, gt=0, description="Coordinator loop period [s]")
+
+    @field_validator("api_token")
+    @classmethod
+    def _token_not_blank(cls, token: SecretStr | None) -> SecretStr | None:
+        # An empty BDS_API_TOKEN would make "Authorization: Bearer " a valid credential.
+        if token is not None and not token.get_secret_value().strip():
+            raise ValueError("BDS_API_TOKEN must not be empty; unset it to disable the token")
+        return token
 
     @cached_property
     def resolved_database_url(self) -> str:

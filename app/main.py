@@ -9,10 +9,11 @@ from pathlib import Path
 
 import plotly
 from fastapi import FastAPI
+from fastapi.middleware.cors import CORSMiddleware
 from fastapi.responses import FileResponse
 from fastapi.staticfiles import StaticFiles
 
-from app import problems
+from app import problems, security
 from app.api.main import api_router
 from app.api.routes import health
 from app.config import Settings
@@ -65,9 +66,21 @@ def create_app(
     app.state.settings = settings
     app.state.engine = engine
     app.state.coordinator = Coordinator(engine, settings, tasks=tasks) if embed else None
+    # Outermost last: headers on every answer, CORS preflights before the token check, the
+    # token check before any body is read.
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_request_body)
+    app.add_middleware(security.AccessControl, settings=settings)
+    if settings.cors_origins:  # off by default
+        app.add_middleware(
+            CORSMiddleware,
+            allow_origins=settings.cors_origins,
+            allow_methods=["GET", "POST", "PUT", "PATCH", "DELETE"],
+            allow_headers=["Authorization", "Content-Type", "Idempotency-Key", "X-CSRF-Token"],
+        )
+    app.add_middleware(security.SecurityHeaders)
     problems.install(app)
     app.include_router(health.router)
+    app.include_router(security.router)
     app.include_router(api_router, prefix=API_PREFIX)
     _mount_browser(app)
     return app

@@ -1,16 +1,16 @@
-"""Dependencies shared by the routes: session, settings, bearer token, idempotent POSTs."""
+"""Dependencies shared by the routes: session, settings, idempotent POSTs."""
 
 from __future__ import annotations
 
 import hashlib
 import json
-import secrets
 from collections.abc import Callable
 from typing import Annotated
 
 from fastapi import Depends, Header, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.responses import JSONResponse
+from fastapi.security import HTTPBearer
 from sqlalchemy.exc import IntegrityError
 from sqlmodel import Session
 
@@ -20,7 +20,6 @@ from app.models import IdempotencyRecord
 from app.problems import Problem
 
 SessionDep = Annotated[Session, Depends(get_session)]
-SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
 
 
 def get_settings(request: Request) -> Settings:
@@ -30,18 +29,8 @@ def get_settings(request: Request) -> Settings:
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 
 
-def require_token(request: Request, settings: SettingsDep) -> None:
-    """Mutating requests need ``Authorization: Bearer <BDS_API_TOKEN>`` when a token is set."""
-    if settings.api_token is None or request.method in SAFE_METHODS:
-        return
-    scheme, _, given = request.headers.get("authorization", "").partition(" ")
-    expected = settings.api_token.get_secret_value()
-    if scheme.lower() != "bearer" or not secrets.compare_digest(given.encode(), expected.encode()):
-        raise Problem(
-            401,
-            "this endpoint needs 'Authorization: Bearer <token>' (BDS_API_TOKEN)",
-            headers={"WWW-Authenticate": "Bearer"},
-        )
+# Documents "Authorization: Bearer" in OpenAPI; app.security.AccessControl enforces it.
+bearer_scheme = HTTPBearer(auto_error=False, description="BDS_API_TOKEN, when the service has one")
 
 
 IdempotencyKey = Annotated[

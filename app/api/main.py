@@ -1,12 +1,13 @@
-"""The /api/v1 router: every resource router behind the one bearer-token dependency."""
+"""The /api/v1 router; access control is the ``app.security.AccessControl`` middleware."""
 
 from __future__ import annotations
 
 from fastapi import APIRouter, Depends
 
-from app.api.deps import require_token
+from app.api.deps import bearer_scheme
 from app.api.routes import analyses, batches, charts, jobs, presets, wells
 
-api_router = APIRouter(dependencies=[Depends(require_token)])
+# The bearer dependency only documents the scheme in OpenAPI (the middleware decides).
+api_router = APIRouter(dependencies=[Depends(bearer_scheme)])
 for module in (wells, analyses, batches, jobs, charts, presets):
     api_router.include_router(module.router)

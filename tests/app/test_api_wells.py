@@ -164,7 +164,9 @@ def test_idempotency_key_replays_and_rejects_another_body(api_only):
 
 @pytest.fixture
 def guarded(tmp_path):
-    settings = service_settings(tmp_path, api_token="s3cret", max_request_body=2048)
+    settings = service_settings(
+        tmp_path, api_token="s3cret", public_read=True, max_request_body=2048
+    )
     migrate(settings.resolved_database_url)
     with TestClient(create_app(settings, run_coordinator=False)) as client:
         yield client
