@@ -11,6 +11,7 @@ from scipy.optimize import brentq
 
 from . import dynamics as dyn
 from .belt import max_effective_tension, stretch_at_max_tension
+from .load import driven_pulley_torque, synthetic_crank_torque
 from .scenario import Scenario
 
 FIDELITIES = ("paper", "extended")
@@ -153,19 +154,20 @@ def _elastic_force(scenario: Scenario, stretch: float) -> float:
     return st.Fe
 
 
-def mean_driven_torque(scenario: Scenario, fidelity: str) -> float:
-    """Time- (or crank-angle-) average of the driven pulley torque M_bf [N·m]."""
+def driven_torque_over_cycle(scenario: Scenario, fidelity: str, n: int = 4096) -> np.ndarray:
+    """Quasi-static driven-pulley torque M_bf [N·m] at ``n`` phases of one load cycle."""
     eta = scenario.eta_box if fidelity == "extended" else 1.0
-    phase = np.linspace(0, 2 * np.pi, 2048, endpoint=False)
+    phase = np.linspace(0, 2 * np.pi, n, endpoint=False)
     if scenario.crank_load is None:
-        from .load import synthetic_crank_torque
-
         m_lt = synthetic_crank_torque(phase, scenario.M0, scenario.M1, scenario.M2)
     else:
         m_lt = scenario.crank_load.torque(phase)
-    from .load import driven_pulley_torque
+    return driven_pulley_torque(m_lt, scenario.i_box, eta)
 
-    return float(np.mean(driven_pulley_torque(m_lt, scenario.i_box, eta)))
+
+def mean_driven_torque(scenario: Scenario, fidelity: str) -> float:
+    """Time- (or crank-angle-) average of the driven pulley torque M_bf [N·m]."""
+    return float(np.mean(driven_torque_over_cycle(scenario, fidelity)))
 
 
 def operating_point(scenario: Scenario, fidelity: str = "paper") -> np.ndarray:

@@ -10,7 +10,7 @@ import numpy as np
 from . import geometry
 from .belt import max_effective_tension
 from .field_tension import gates_static_tension
-from .load import driven_pulley_torque, synthetic_crank_torque
+from .integrate import driven_torque_over_cycle
 from .progress import Progress
 from .scenario import Scenario
 from .studies import EnergyPoint, energy_point, validate_values
@@ -127,13 +127,7 @@ def gates_tension_for(scenario: Scenario) -> float:
 
 def peak_driven_torque(scenario: Scenario, fidelity: str = "extended") -> float:
     """Largest |M_bf| over a load cycle, quasi-static [N·m]."""
-    eta = scenario.eta_box if fidelity == "extended" else 1.0
-    phase = np.linspace(0, 2 * np.pi, 4096, endpoint=False)
-    if scenario.crank_load is None:
-        m_lt = synthetic_crank_torque(phase, scenario.M0, scenario.M1, scenario.M2)
-    else:
-        m_lt = scenario.crank_load.torque(phase)
-    return float(np.max(np.abs(driven_pulley_torque(m_lt, scenario.i_box, eta))))
+    return float(np.max(np.abs(driven_torque_over_cycle(scenario, fidelity))))
 
 
 def slip_threshold_preload(scenario: Scenario, fidelity: str = "extended") -> float:

@@ -76,34 +76,39 @@ def _harmonic_amplitudes(phase, x):
     return math.hypot(coef[1], coef[2]), math.hypot(coef[3], coef[4])
 
 
-def window_amplitudes(result: SimulationResult, load_phase0: float) -> WindowAmplitudes:
+def window_amplitudes(
+    result: SimulationResult, load_phase0: float, end: int | None = None
+) -> WindowAmplitudes:
     """Amplitude measures of one measurement window (MODEL.md §9).
 
     A_θi: half peak-to-peak of θi after removing the least-squares line [rad]; A_δ half
     peak-to-peak belt stretch [m]; A_K1 half peak-to-peak tight-side stiffness [N/m] (the paper's
-    equivalent stiffness amplitude); H1/H2: harmonic amplitudes at ω_f and 2ω_f.
+    equivalent stiffness amplitude); H1/H2: harmonic amplitudes at ω_f and 2ω_f. Samples up to
+    index ``end`` (inclusive; default all).
     """
-    t = result.t
-    th1 = _detrended(t, result.theta1)
-    th2 = _detrended(t, result.theta2)
+    keep = slice(0, None if end is None else end + 1)
+    t = result.t[keep]
+    th1 = _detrended(t, result.theta1[keep])
+    th2 = _detrended(t, result.theta2[keep])
+    delta = result.delta[keep]
     phase = load_phase0 + result.scenario.omega_f * (t - t[0])
     h1_1, h2_1 = _harmonic_amplitudes(phase, th1)
     h1_2, h2_2 = _harmonic_amplitudes(phase, th2)
-    h1_d, h2_d = _harmonic_amplitudes(phase, result.delta)
+    h1_d, h2_d = _harmonic_amplitudes(phase, delta)
     return WindowAmplitudes(
         {
             "A_theta1": 0.5 * float(np.ptp(th1)),
             "A_theta2": 0.5 * float(np.ptp(th2)),
-            "A_delta": 0.5 * float(np.ptp(result.delta)),
-            "A_K1": 0.5 * float(np.ptp(result.K1)),
+            "A_delta": 0.5 * float(np.ptp(delta)),
+            "A_K1": 0.5 * float(np.ptp(result.K1[keep])),
             "H1_theta1": h1_1,
             "H2_theta1": h2_1,
             "H1_theta2": h1_2,
             "H2_theta2": h2_2,
             "H1_delta": h1_d,
             "H2_delta": h2_d,
-            "mean_omega1": float(np.mean(result.omega1)),
-            "mean_omega2": float(np.mean(result.omega2)),
+            "mean_omega1": float(np.mean(result.omega1[keep])),
+            "mean_omega2": float(np.mean(result.omega2[keep])),
         }
     )
 
@@ -201,7 +206,8 @@ def measurement_window(s: Scenario, min_time: float = 0.0) -> float:
     """Simulated time per measurement window [s].
 
     Whole load periods, at least ``min_time``; where J varies, a little more than one inertia
-    period (the window is then cut to exactly one period of J in θ2, see :func:`_inertia_cut`).
+    period (the window is then cut to exactly one period of J in θ2, see
+    :func:`_inertia_period_end`).
     """
     load_period = 2 * math.pi / s.omega_f
     if _inertia_varies(s):
@@ -210,30 +216,13 @@ def measurement_window(s: Scenario, min_time: float = 0.0) -> float:
     return math.ceil(min_time / load_period - 1e-9) * load_period
 
 
-def _inertia_cut(s: Scenario, r: SimulationResult) -> SimulationResult:
-    """The samples covering exactly one period of J_bs(θ2) from the window's start."""
+def _inertia_period_end(s: Scenario, r: SimulationResult) -> int:
+    """Index of the last sample of exactly one period of J_bs(θ2) from the window's start."""
     x = s.k_J * r.theta2
     end = int(np.searchsorted(x, x[0] + 2 * math.pi))
     if end >= x.size:
         raise RuntimeError("measurement window shorter than one inertia period")
-    keep = slice(0, end + 1)
-    fields = {
-        name: getattr(r, name)[keep]
-        for name in ("t", "theta1", "theta2", "omega1", "omega2", "delta", "K1")
-    }
-    return _WindowView(r.scenario, **fields)
-
-
-@dataclass(frozen=True)
-class _WindowView:
-    scenario: Scenario
-    t: np.ndarray
-    theta1: np.ndarray
-    theta2: np.ndarray
-    omega1: np.ndarray
-    omega2: np.ndarray
-    delta: np.ndarray
-    K1: np.ndarray
+    return end
 
 
 def _rebase(s: Scenario, state: np.ndarray) -> tuple[Scenario, np.ndarray]:
@@ -355,8 +344,8 @@ def _sweep_direction(
             r = stepper.run(s, window, record=True)
             if not r.ok:
                 break
-            measured = _inertia_cut(s, r) if _inertia_varies(s) else r
-            current = window_amplitudes(measured, phase0)
+            end = _inertia_period_end(s, r) if _inertia_varies(s) else None
+            current = window_amplitudes(r, phase0, end)
             windows[i] = w
             if current.change_from(previous) < rtol:
                 converged[i] = True
