@@ -9,6 +9,7 @@ Pure functions and frozen dataclasses, SI units inside. The main entry points:
 """
 
 from .energy import EnergyResult, energy_consumption
+from .figures import figure_names, run_figure
 from .integrate import SimulationResult, simulate
 from .recommend import Recommendation, recommend_centre_distance
 from .scenario import Scenario
@@ -27,6 +28,8 @@ __all__ = [
     "energy_vs_load",
     "energy_vs_parameter",
     "energy_vs_preload",
+    "figure_names",
     "recommend_centre_distance",
+    "run_figure",
     "simulate",
 ]

@@ -20,13 +20,12 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from . import presets
-from .jumps import detect_jumps
 from .progress import Progress
 from .recommend import slip_threshold_preload
 from .scenario import PARAMETER_BOUNDS, Scenario
 from .studies import energy_vs_parameter
 from .sweep import UNITS as SWEEP_UNITS
-from .sweep import amplitude_frequency
+from .sweep import amplitude_frequency, curve_jumps
 
 FREQUENCY, STEADY, ENERGY = "frequency", "steady", "energy"
 
@@ -58,9 +57,6 @@ HYSTERESIS_RTOL = 1e-2
 # A band counts as hysteresis when up and down differ by this fraction of the amplitude [-]:
 # single samples of J-varying sweeps disagree by up to ~2 % from the window noise alone.
 SIGNIFICANT_HYSTERESIS = 0.05
-# A jump is at least this fraction of the curve's peak [-]: the detector's own criterion is
-# relative to the curve's range, which flags 3 % steps on the nearly flat A_θ curves.
-JUMP_MIN_FRACTION = 0.1
 
 
 @dataclass(frozen=True)
@@ -408,15 +404,6 @@ def _members(study: Study, quick: bool) -> list[tuple[str, dict]]:
     return [(f"{study.family} = {v:g} {unit}", {study.family: float(v)}) for v in values]
 
 
-def _jumps(grid: np.ndarray, y: np.ndarray, sweep: str):
-    """Jumps of a swept curve that are also large against its peak (see JUMP_MIN_FRACTION)."""
-    finite = np.isfinite(y)
-    if finite.sum() < 3:
-        return ()
-    floor = JUMP_MIN_FRACTION * float(np.max(np.abs(y[finite])))
-    return detect_jumps(grid[finite], y[finite], sweep=sweep, abs_threshold=floor)
-
-
 def _band(label: str, measure: str, band, grid: np.ndarray, curve) -> dict:
     """A hysteresis band with its up/down difference relative to the amplitude [-]."""
     inside = (grid >= band.frequency_low) & (grid <= band.frequency_high)
@@ -450,7 +437,7 @@ def _run_frequency(study, scenario, grid, members, tracker) -> dict:
         for sweep, c in curve.curves.items():
             converged = [bool(x) for x in c.converged]
             for measure, y in c.values.items():
-                jumps = _jumps(grid, y, sweep)
+                jumps = curve_jumps(grid, y, sweep)
                 lines.append(_line(label, member, measure, sweep, y, jumps, converged=converged))
         for measure, found in curve.hysteresis.items():
             bands += [_band(label, measure, b, grid, curve) for b in found]

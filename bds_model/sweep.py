@@ -20,6 +20,9 @@ from .progress import Progress
 from .scenario import Scenario
 
 VARIABLES = ("omega_f", "omega_J")
+# A jump is at least this fraction of the curve's peak [-]: the detector's own criterion is
+# relative to the curve's range, which flags 3 % steps on nearly flat A_θ curves.
+JUMP_MIN_FRACTION = 0.1
 DIRECTIONS = ("up", "down")
 MEASURES = ("A_theta1", "A_theta2", "A_delta", "A_K1")
 HARMONICS = ("H1_theta1", "H2_theta1", "H1_theta2", "H2_theta2", "H1_delta", "H2_delta")
@@ -310,6 +313,15 @@ def floquet_at(s: Scenario, state: np.ndarray, fidelity: str):
     )
 
 
+def curve_jumps(grid: np.ndarray, y: np.ndarray, sweep: str, min_fraction=JUMP_MIN_FRACTION):
+    """Jumps of a swept curve (NaNs skipped) that are also >= min_fraction of its peak."""
+    finite = np.isfinite(y)
+    if finite.sum() < 3:
+        return ()
+    floor = min_fraction * float(np.max(np.abs(y[finite])))
+    return detect_jumps(grid[finite], y[finite], sweep=sweep, abs_threshold=floor)
+
+
 def _sweep_direction(
     base,
     variable,
@@ -359,13 +371,7 @@ def _sweep_direction(
         if floquet:
             multipliers.append((i, floquet_at(s, stepper.state, stepper.fidelity).multipliers))
     progress.report(1.0, f"{direction} sweep done")
-    jumps = {}
-    for k in MEASURES:
-        finite = np.isfinite(values[k])
-        if finite.sum() >= 3:
-            jumps[k] = detect_jumps(grid[finite], values[k][finite], sweep=direction)
-        else:
-            jumps[k] = ()
+    jumps = {k: curve_jumps(grid, values[k], direction) for k in MEASURES}
     stable = max_mult = None
     bifurcations = ()
     if floquet and multipliers:
