@@ -20,7 +20,7 @@ PAPER_FIDELITY = "paper"
 # preset -> (analysis kind, what the paper shows, what the model draws here)
 PAPER_FIGURES: dict[str, tuple[str, str, str]] = {
     "table1": ("simulate", "Table 1 drive", "speeds, belt tensions and slip angle, 2 load periods"),
-    "sec323": ("amplitude_frequency", "Figs. 9-11", "θ1, θ2 amplitudes, ω_f 2-30 rad/s up/down"),
+    "sec323": ("amplitude_frequency", "Figs. 9-11", "θ1 amplitude, ω_f 2-30 rad/s up/down"),
     "sec325a": ("amplitude_frequency", "Fig. 17a", "the M2 = 4200 N·m member, 30 kW"),
     "sec325b": ("amplitude_frequency", "Fig. 17b", "the M1 = 4000 N·m member, 10 kW"),
     "sec41": ("energy_vs_preload", "Fig. 18", "η_ec and loss against F0 = 500-6000 N"),

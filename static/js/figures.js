@@ -113,16 +113,39 @@
         name: "recommended", marker: { color: COLORS.recommended, size: 15, symbol: "star" } });
     }
     const fig = { data, layout: layout("Energy consumption against preload", "static preload per belt F0 [N]", "belt-drive loss [%]") };
-    const ticks = F0.filter((_, i) => i % Math.max(1, Math.round(F0.length / 6)) === 0);
-    const aOf = Object.fromEntries(points.map((p) => [p.F0, p.a]));
-    fig.layout.xaxis.type = "log";
-    fig.layout.xaxis2 = { overlaying: "x", side: "top", type: "log", matches: "x", tickmode: "array",
-      tickvals: ticks, ticktext: ticks.map((f) => (aOf[f] * 1000).toFixed(1)), title: { text: "centre distance a [mm]" } };
+    const ticks = logTicks(Math.min(...F0), Math.max(...F0), 6);
+    const sorted = [...points].sort((p, q) => p.F0 - q.F0);
+    fig.layout.xaxis = { ...fig.layout.xaxis, type: "log", tickmode: "array", tickvals: ticks, ticktext: ticks.map((f) => BDS.fmt(f, 0)) };
+    fig.layout.xaxis2 = { overlaying: "x", side: "top", type: "log", matches: "x", tickmode: "array", tickangle: 0,
+      tickvals: ticks, ticktext: ticks.map((f) => BDS.fmt(interpolate(sorted, f), 1, 1000)),
+      title: { text: "centre distance a [mm]", standoff: 6 } };
     fig.data.push({ type: "scatter", x: [F0[0]], y: [null], xaxis: "x2", showlegend: false, hoverinfo: "skip" });
+    fig.layout.title = { ...fig.layout.title, y: 0.98, yref: "container", yanchor: "top" };
     fig.layout.yaxis.range = yRange;
     fig.layout.shapes = shapes;
-    fig.layout.margin.t = 90;
+    fig.layout.margin.t = 110;
+    fig.layout.legend.y = -0.3;
     return fig;
+  }
+
+  /** About n round values spread evenly on a log scale between lo and hi. */
+  function logTicks(lo, hi, n) {
+    const values = [];
+    for (let i = 0; i < n; i += 1) {
+      const v = lo * Math.pow(hi / lo, i / (n - 1));
+      const step = Math.pow(10, Math.floor(Math.log10(v)) - 1);
+      values.push(Math.round(v / step) * step);
+    }
+    return [...new Set(values)];
+  }
+
+  /** Centre distance a at preload f, linear between the grid points (sorted by F0). */
+  function interpolate(sorted, f) {
+    for (let i = 1; i < sorted.length; i += 1) {
+      const p = sorted[i - 1], q = sorted[i];
+      if (f <= q.F0) return p.a + ((q.a - p.a) * (f - p.F0)) / (q.F0 - p.F0 || 1);
+    }
+    return sorted[sorted.length - 1].a;
   }
 
   /** The preload grid as table rows: F0, a, loss, feasible and why not. */

@@ -5,14 +5,7 @@
   const F = BDS.figures;
   const builders = {
     simulate: (p) => F.timeSeries(p, null),
-    amplitude_frequency: (p) => {
-      const fig = F.amplitudeFrequency(p.result, "A_theta1", "Driving pulley angle amplitude");
-      const driven = F.amplitudeFrequency(p.result, "A_theta2", "").data.map((t) => ({ ...t, name: `${t.name}, θ2`, yaxis: "y2" }));
-      fig.data = [...fig.data.map((t) => ({ ...t, name: `${t.name}, θ1` })), ...driven];
-      fig.layout.yaxis2 = { title: { text: "A_θ2 [rad]" }, overlaying: "y", side: "right" };
-      fig.layout.title.text = "Pulley angle amplitudes θ1 (left) and θ2 (right)";
-      return fig;
-    },
+    amplitude_frequency: (p) => F.amplitudeFrequency(p.result, "A_theta1", "Driving pulley angle amplitude"),
     energy_vs_preload: (p) => F.energyPreloadPaper(p.result),
     energy_vs_load: (p) => F.energyLoad(p.result),
   };

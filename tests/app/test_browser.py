@@ -10,19 +10,12 @@ import re
 import time
 
 import pytest
-from browser_conftest import (  # noqa: F401 - fixtures
-    SYNTHETIC_WELL_NAME,
-    chromium,
-    live_server,
-    screenshot_dir,
-    synthetic_well,
-    ui,
-)
 from playwright.sync_api import expect
 
 from app.schemas import example_wells
 
 pytestmark = pytest.mark.browser
+pytest_plugins = ("browser_conftest",)  # live_server, chromium, ui, ... fixtures
 REPORT_TIMEOUT = 90_000  # [ms] a quick full report takes about 20 s on one free core
 BATCH_TIMEOUT = 60_000  # [ms] one recommend job takes about 8 s
 
@@ -54,7 +47,7 @@ def test_fleet_lists_example_wells_sorts_and_filters(ui, synthetic_well, screens
     names = [example.name for example in example_wells()]
     expect(rows).to_have_count(len(names) + 1)  # the examples plus the synthetic test well
     shown = rows.locator("td:first-child a").all_text_contents()
-    assert sorted(shown) == sorted([*names, SYNTHETIC_WELL_NAME])
+    assert sorted(shown) == sorted([*names, synthetic_well["name"]])
 
     ui.locator('button[data-sort="name"]').click()
     assert rows.locator("td:first-child a").all_text_contents() == sorted(shown, key=str.lower)
@@ -177,7 +170,7 @@ def test_full_report_shows_progress_then_charts_and_the_apis_numbers(
 # ---- batch, compare, paper --------------------------------------------------------------------
 def test_batch_from_the_fleet_shows_progress_and_fills_the_row(ui, synthetic_well, screenshot_dir):
     ui.goto("/")
-    ui.get_by_label("Filter").fill(SYNTHETIC_WELL_NAME)
+    ui.get_by_label("Filter").fill(synthetic_well["name"])
     expect(ui.locator("#fleet-table tbody tr:visible")).to_have_count(1)
     ui.get_by_role("button", name="Run batch on shown wells").click()
     expect(ui.locator("#batch-status")).to_be_visible()
@@ -211,7 +204,7 @@ def test_paper_page_regenerates_every_case(ui, screenshot_dir):
     expect(charts).to_have_count(6)
     for i in range(6):
         expect(charts.nth(i).locator("svg.main-svg").first).to_be_attached(timeout=30_000)
-    assert "up sweep, θ1" in legend_names(ui, "#paper-sec323")
+    assert {"up sweep", "down sweep"} <= legend_names(ui, "#paper-sec323")
     assert "loss" in legend_names(ui, "#paper-sec41")
     shoot(ui, screenshot_dir, "paper")
 
