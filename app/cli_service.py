@@ -1,5 +1,5 @@
 """Service commands: ``bds serve`` (migrate, seed, coordinator + web server), ``migrate``,
-``worker`` (the coordinator alone)."""
+``worker`` (the coordinator alone), ``backup`` (online copy of the SQLite file)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,10 @@ import argparse
 import logging
 import signal
 import threading
+from pathlib import Path
 
 from app.config import Settings
+from app.security import check_binding
 
 
 def register(subparsers) -> None:
@@ -24,6 +26,10 @@ def register(subparsers) -> None:
 
     worker = subparsers.add_parser("worker", help="run the job coordinator without the web server")
     worker.set_defaults(func=worker_command)
+
+    backup = subparsers.add_parser("backup", help="copy the SQLite database safely while running")
+    backup.add_argument("file", help="destination file (overwritten)")
+    backup.set_defaults(func=backup_command)
 
 
 def _settings(args: argparse.Namespace) -> Settings:
@@ -54,6 +60,7 @@ def serve_command(args: argparse.Namespace) -> int:
     from app.seed import load_examples
 
     settings = _settings(args)
+    check_binding(settings)
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     migrate(settings.resolved_database_url)
     if settings.load_examples:
@@ -87,4 +94,13 @@ def worker_command(args: argparse.Namespace) -> int:
     stop.wait()
     coordinator.stop()
     engine.dispose()
+    return 0
+
+
+def backup_command(args: argparse.Namespace) -> int:
+    from app.db import backup_sqlite
+
+    settings = _settings(args)
+    pages = backup_sqlite(settings.resolved_database_url, Path(args.file))
+    print(f"backed up {pages} pages of {settings.resolved_database_url} to {args.file}")
     return 0

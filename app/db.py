@@ -42,6 +42,32 @@ def get_session(request: Request) -> Iterator[Session]:
         yield session
 
 
+def backup_sqlite(url: str, destination: Path) -> int:
+    """Copy the SQLite database at ``url`` to ``destination`` with SQLite's online backup API.
+
+    Safe while the service writes: one step under WAL reads a consistent snapshot and does not
+    block the writer. Returns the pages copied [-]. Raises ``ValueError`` for a non-SQLite URL
+    (back those up with their own tools).
+    """
+    import sqlite3
+
+    parsed = make_url(url)
+    if parsed.get_backend_name() != "sqlite" or parsed.database in (None, "", ":memory:"):
+        raise ValueError(f"bds backup copies SQLite files; {parsed.render_as_string()} is not one")
+    if not Path(parsed.database).is_file():
+        raise ValueError(f"no database at {parsed.database}; run `bds migrate` first")
+    destination.parent.mkdir(parents=True, exist_ok=True)
+    source = sqlite3.connect(parsed.database, timeout=SQLITE_BUSY_TIMEOUT_MS / 1000)
+    target = sqlite3.connect(destination)
+    try:
+        with target:
+            source.backup(target)
+        return target.execute("PRAGMA page_count").fetchone()[0]
+    finally:
+        target.close()
+        source.close()
+
+
 # ---- migrations -------------------------------------------------------------------------------
 ALEMBIC_INI = Path(__file__).resolve().parents[1] / "alembic.ini"
 

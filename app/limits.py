@@ -1,8 +1,14 @@
-"""Request body size limit (BDS_MAX_REQUEST_BODY) as pure ASGI middleware."""
+"""Service limits: the request body size (pure ASGI middleware) and the model checks an
+analysis must pass before it is queued."""
 
 from __future__ import annotations
 
 import json
+
+from app.problems import describe_bounds, field_error
+from bds_model.integrate import check_time_step, default_time_step
+from bds_model.scenario import PARAMETER_BOUNDS, Scenario
+from bds_model.validation import check_range
 
 
 class BodySizeLimit:
@@ -52,3 +58,82 @@ class BodySizeLimit:
 
 class _TooLarge(Exception):
     pass
+
+
+# ---- model checks before a job is queued ------------------------------------------------------
+SYNTHETIC_ONLY = frozenset({"amplitude_frequency", "energy_vs_load"})
+# Swept lists and the Scenario parameter each value becomes.
+SWEPT = {
+    "amplitude_frequency": ("frequencies", "omega_f"),
+    "energy_vs_preload": ("preloads", "F0"),
+    "recommend": ("preloads", "F0"),
+    "energy_vs_load": ("load_values", "M2"),
+}
+
+
+def analysis_errors(
+    scenario: Scenario, kind: str, options: dict, max_simulated_time: float, loc: tuple
+) -> list[dict]:
+    """Why ``kind`` with validated ``options`` would fail on ``scenario``, as ``errors`` entries.
+
+    Checks what the schema cannot: a synthetic load for the sweeps that vary it, the simulated
+    time of a run [s] against ``max_simulated_time``, every swept value against the model's
+    bounds, and the swept extremes against the geometry and the RK4 step stability.
+    """
+    if kind == "full_report":
+        synthetic = scenario.crank_load is None
+        sections = [k for k in options if synthetic or k not in SYNTHETIC_ONLY]
+        return [
+            error
+            for section in sections
+            for error in analysis_errors(
+                scenario, section, options[section], max_simulated_time, (*loc, section)
+            )
+        ]
+    if kind in SYNTHETIC_ONLY and scenario.crank_load is not None:
+        msg = f"{kind} varies the synthetic (Eq. 22) load; this well has a card load"
+        return [field_error(list(loc), msg, "load_kind")]
+    errors = []
+    if kind == "simulate":
+        errors += _simulated_time_errors(scenario, options, max_simulated_time, loc)
+    if kind in SWEPT:
+        field, parameter = SWEPT[kind]
+        errors += _sweep_errors(scenario, options.get(field), field, parameter, loc)
+    return errors
+
+
+def simulated_time(scenario: Scenario, options: dict) -> float:
+    """The simulated time of a ``simulate`` run with ``options`` [s] (as the task computes it)."""
+    from app.jobs.tasks import PERIOD_MARGIN
+
+    t_end = options.get("t_end")
+    return t_end or (options["periods"] + PERIOD_MARGIN) * scenario.load_period
+
+
+def _simulated_time_errors(scenario, options, limit: float, loc) -> list[dict]:
+    seconds = simulated_time(scenario, options)
+    if seconds <= limit:
+        return []
+    field = "t_end" if options.get("t_end") else "periods"
+    msg = f"{field} gives {seconds:g} s of simulated time, over the limit {limit:g} s"
+    return [field_error([*loc, field], msg, "limit_exceeded", allowed_range=f"(0, {limit:g}]",
+                        unit="s")]  # fmt: skip
+
+
+def _sweep_errors(scenario: Scenario, values, field: str, parameter: str, loc) -> list[dict]:
+    if not values:
+        return []
+    low, high, low_inclusive, unit, _ = PARAMETER_BOUNDS[parameter]
+    for i, value in enumerate(values):
+        try:
+            check_range(f"{field}[{i}]", value, low, high, low_inclusive=low_inclusive, unit=unit)
+        except ValueError as exc:
+            return [field_error([*loc, field, i], str(exc), **describe_bounds(parameter))]
+    for extreme in (min(values), max(values)):
+        try:
+            variant = scenario.replace(**{parameter: extreme})
+            check_time_step(variant, default_time_step(variant))
+        except ValueError as exc:
+            index = list(values).index(extreme)
+            return [field_error([*loc, field, index], str(exc), **describe_bounds(parameter))]
+    return []

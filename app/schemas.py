@@ -7,11 +7,14 @@ included); this module is the one place that imports it, so the rest of the serv
 
 from __future__ import annotations
 
+import functools
 from datetime import datetime
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from bds_model.integrate import check_time_step, default_time_step
+from bds_model.scenario import Scenario
 from bds_model.well import WellConfig, example_wells, well_to_scenario
 
 __all__ = ["WellConfig", "example_wells", "well_to_scenario"]
@@ -25,9 +28,22 @@ Fidelity = Literal["paper", "extended"]
 SortKey = Literal["id", "name", "loss", "-loss", "saving", "-saving"]
 
 
+@functools.lru_cache(maxsize=1024)
+def _scenario_from_json(config_json: str) -> Scenario:
+    return well_to_scenario(WellConfig.model_validate_json(config_json))
+
+
+def scenario_of(config: WellConfig | dict) -> Scenario:
+    """The simulation input of a well, cached by its JSON form (card fits take tens of ms)."""
+    model = config if isinstance(config, WellConfig) else WellConfig.model_validate(config)
+    return _scenario_from_json(WellConfig.model_dump_json(model))
+
+
 def check_well_config(config: WellConfig) -> WellConfig:
-    """Cross-field checks the field bounds cannot express (nH < n0, belt not slack, ...)."""
-    well_to_scenario(config)
+    """Cross-field checks the field bounds cannot express (nH < n0, belt not slack, ...) and
+    the integrator's stability at the default step (a stiff belt needs a shorter one)."""
+    scenario = scenario_of(config)
+    check_time_step(scenario, default_time_step(scenario))
     return config
 
 

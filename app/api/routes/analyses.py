@@ -10,8 +10,10 @@ from app.api.routes.jobs import job_public
 from app.api.routes.wells import get_well
 from app.config import Settings
 from app.jobs import queue
+from app.limits import analysis_errors
 from app.problems import Problem, field_error, validation_errors
-from app.schemas import OPTIONS_MODELS, AnalysisRequest, JobPublic
+from app.schemas import OPTIONS_MODELS, AnalysisRequest, JobPublic, scenario_of
+from bds_model.integrate import check_time_step, default_time_step
 
 router = APIRouter(tags=["analyses"])
 
@@ -30,6 +32,17 @@ def validated_options(kind: str, options: dict, settings: Settings, loc: tuple) 
         raise Problem(422, "options exceed the service limits", title="Validation failed",
                       errors=errors)  # fmt: skip
     return model.model_dump(mode="json")
+
+
+def model_errors(scenario_source: dict, kind: str, options: dict, settings: Settings,
+                 loc: tuple) -> list[dict]:  # fmt: skip
+    """What the model would reject in the well ``scenario_source`` analysed as ``kind``."""
+    try:
+        scenario = scenario_of(scenario_source)
+        check_time_step(scenario, default_time_step(scenario))
+    except ValueError as exc:  # a well stored before a model check was added
+        return [field_error(list(loc), str(exc))]
+    return analysis_errors(scenario, kind, options, settings.max_simulated_time, loc)
 
 
 def _limit_errors(kind: str, model, settings: Settings, loc: tuple) -> list[dict]:
@@ -73,6 +86,11 @@ def create_analysis(
 ):
     well = get_well(session, well_id)
     options = validated_options(body.kind, body.options, settings, ("body", "options"))
+
+    errors = model_errors(well.config, body.kind, options, settings, ("body", "options"))
+    if errors:
+        raise Problem(422, "the model rejects this analysis", title="Validation failed",
+                      errors=errors)  # fmt: skip
 
     def produce():
         snapshot = queue.snapshot_of(session, well)

@@ -10,7 +10,7 @@ from fastapi.responses import PlainTextResponse
 from sqlmodel import Session, col, select
 
 from app.api.deps import IdempotencyKey, SessionDep, SettingsDep, body_hash, idempotent
-from app.api.routes.analyses import validated_options
+from app.api.routes.analyses import model_errors, validated_options
 from app.api.routes.jobs import get_job
 from app.jobs import queue
 from app.models import Job, Result, Well, WellSnapshot
@@ -64,6 +64,7 @@ def create_batch(
 
     def produce():
         snapshots = _snapshots(session, body)
+        _check_model(snapshots, body, options, settings)
         parent = queue.enqueue(
             session, queue.BATCH_KIND, None, {"analyses": list(body.analyses), "size": body.size},
             max_attempts=1,
@@ -77,6 +78,23 @@ def create_batch(
         return 202, batch_view(session, parent), f"/api/v1/batches/{parent.id}"
 
     return idempotent(request, session, idempotency_key, body_hash(body), produce)
+
+
+def _check_model(snapshots: list[WellSnapshot], body: BatchCreate, options: dict,
+                 settings) -> None:  # fmt: skip
+    """422 before anything is queued when the model would reject a well's analysis."""
+    source = "wells" if body.wells is not None else "well_ids"
+    errors = [
+        error
+        for i, snapshot in enumerate(snapshots)
+        for kind in body.analyses
+        for error in model_errors(
+            snapshot.config, kind, options[kind], settings, ("body", source, i, kind)
+        )
+    ]
+    if errors:
+        raise Problem(422, "the model rejects analyses of this batch", title="Validation failed",
+                      errors=errors[:100])  # fmt: skip
 
 
 def _get_batch(session: Session, batch_id: str) -> Job:
