@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 from scipy.optimize import brentq
 
 
@@ -141,3 +142,39 @@ def stretch_at_max_tension(F0, EA, z, span, R1, R2, mu, phi1):
     """Elastic stretch u_max at which Fe reaches Fe_max, α = φ1 [m] (gross-slip threshold)."""
     k_total = z * EA * (1 / (span + phi1 * R2) + 1 / (span + phi1 * R1))
     return max_effective_tension(F0, z, mu, phi1) / k_total
+
+
+def slip_angle_table(F0, EA, span, R1, R2, mu, phi1, n_intervals=2048):
+    """Nodes for cubic Hermite interpolation of α(|s|) on [0, u_max] (the kernel's fast path).
+
+    Parameters
+    ----------
+    F0, EA, span, R1, R2, mu, phi1
+        As in :func:`slip_angle` [N, N, m, m, m, -, rad].
+    n_intervals : int
+        Uniform intervals in |s| [-].
+
+    Returns
+    -------
+    ndarray, shape (n_intervals + 1, 2)
+        α [rad] and dα/d|s| [rad/m] at |s| = u_max · i/n_intervals.
+
+    Notes
+    -----
+    Newton on all nodes at once (monotone from α = 0, as in :func:`slip_angle`); the slope is
+    the implicit derivative −(∂g/∂s)/(∂g/∂α). α(|s|) is smooth on the interval, so the cubic
+    Hermite error, h⁴/384 · max|α''''|, is at rounding level for 2048 intervals (tested).
+    """
+    u_max = stretch_at_max_tension(F0, EA, 1, span, R1, R2, mu, phi1)
+    s = np.linspace(0.0, u_max, n_intervals + 1)
+    alpha = np.zeros_like(s)
+    for _ in range(60):  # monotone and quadratic: converged to rounding well before 60
+        th = np.tanh(mu * alpha / 2)
+        a1, a2 = 1 / (span + alpha * R1), 1 / (span + alpha * R2)
+        g = 2 * F0 * th - EA * s * (a1 + a2)
+        dg = F0 * mu * (1 - th * th) + EA * s * (R1 * a1 * a1 + R2 * a2 * a2)
+        alpha = np.clip(alpha - g / dg, 0.0, phi1)
+    th = np.tanh(mu * alpha / 2)
+    a1, a2 = 1 / (span + alpha * R1), 1 / (span + alpha * R2)
+    dg = F0 * mu * (1 - th * th) + EA * s * (R1 * a1 * a1 + R2 * a2 * a2)
+    return np.column_stack([alpha, EA * (a1 + a2) / dg])

@@ -70,8 +70,9 @@ N_MECH = 5  # δ, θ2, ω1, ω2, u
     P_COS_PHI2,
     P_INV_J_ES,
     P_INV_2ZEA,
-) = range(40)
-N_PARAM = 40
+    P_TABLE_N,
+) = range(41)
+N_PARAM = 41  # a slip-angle node table (2 values per node) may follow, see P_TABLE_N
 
 LOAD_SYNTHETIC, LOAD_CRANK = 0.0, 1.0
 
@@ -142,6 +143,37 @@ def slip_angle_kernel(abs_s, F0, EA, span, R1, R2, mu, phi1, s_cap, guess):
 
 
 @njit(cache=True, fastmath=FAST)
+def slip_angle_lookup(abs_s, p, span, R1, R2, mu, phi1):
+    """α(|s|) by cubic Hermite interpolation of the node table appended to ``p``.
+
+    Same returns as :func:`slip_angle_kernel`; the table comes from
+    :func:`bds_model.belt.slip_angle_table` (K1, K2 to rounding, see its tests).
+    """
+    s_cap = p[P_U_MAX]
+    if abs_s > s_cap:
+        return phi1, True, math.exp(mu * phi1), 1.0 / (span + phi1 * R1), 1.0 / (span + phi1 * R2)
+    n = int(p[P_TABLE_N])
+    h = s_cap / n
+    x = abs_s / h
+    i = min(int(x), n - 1)
+    t = x - i
+    base = N_PARAM + 2 * i
+    a0 = p[base]
+    m0 = p[base + 1] * h
+    a1_ = p[base + 2]
+    m1 = p[base + 3] * h
+    omt = 1.0 - t
+    alpha = (
+        (1.0 + 2.0 * t) * omt * omt * a0
+        + t * omt * omt * m0
+        + t * t * (3.0 - 2.0 * t) * a1_
+        - t * t * omt * m1
+    )
+    e = math.exp(mu * alpha) if p[P_FRICTION_TERMS] > 0.0 else 1.0
+    return alpha, False, e, 1.0 / (span + alpha * R1), 1.0 / (span + alpha * R2)
+
+
+@njit(cache=True, fastmath=FAST)
 def _series(x, mean, cos_c, sin_c):
     """Fourier series value and derivative at x.
 
@@ -202,15 +234,20 @@ def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag)
         sliding = True
         du = 0.0
     s = u + p[P_GAMMA] * du
-    # warm start: α grows about in proportion to |s| (α ≈ 2EA|s|/(Lt F0 μ) while small)
-    guess = alpha_guess[0]
-    if alpha_guess[1] > 0.0:
-        guess *= abs(s) / alpha_guess[1]
-    alpha, capped, e_mu_alpha, inv1, inv2 = slip_angle_kernel(
-        abs(s), F0, EA, span, R1, R2, p[P_MU], p[P_PHI1], p[P_U_MAX], guess
-    )
-    alpha_guess[0] = alpha
-    alpha_guess[1] = abs(s)
+    if p[P_TABLE_N] > 0.0:
+        alpha, capped, e_mu_alpha, inv1, inv2 = slip_angle_lookup(
+            abs(s), p, span, R1, R2, p[P_MU], p[P_PHI1]
+        )
+    else:
+        # warm start: α grows about in proportion to |s| (α ≈ 2EA|s|/(Lt F0 μ) while small)
+        guess = alpha_guess[0]
+        if alpha_guess[1] > 0.0:
+            guess *= abs(s) / alpha_guess[1]
+        alpha, capped, e_mu_alpha, inv1, inv2 = slip_angle_kernel(
+            abs(s), F0, EA, span, R1, R2, p[P_MU], p[P_PHI1], p[P_U_MAX], guess
+        )
+        alpha_guess[0] = alpha
+        alpha_guess[1] = abs(s)
     K1 = z * EA * inv2
     K2 = z * EA * inv1
     k_total = K1 + K2

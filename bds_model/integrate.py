@@ -10,7 +10,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from . import dynamics as dyn
-from .belt import max_effective_tension, stretch_at_max_tension
+from .belt import max_effective_tension, slip_angle_table, stretch_at_max_tension
 from .load import driven_pulley_torque, synthetic_crank_torque
 from .scenario import Scenario
 
@@ -27,12 +27,20 @@ def _check_choice(name, value, allowed):
         raise ValueError(f"{name} = {value!r} is not one of {list(allowed)}")
 
 
-def parameter_vector(scenario: Scenario, fidelity: str, load_phase0: float = 0.0):
+SLIP_TABLE_INTERVALS = 4096
+
+
+def parameter_vector(
+    scenario: Scenario, fidelity: str, load_phase0: float = 0.0, slip_table: bool = True
+):
     """Pack a scenario into the kernel's parameter vector and coefficient arrays.
+
+    With ``slip_table`` the kernel interpolates α(|s|) in a node table appended to ``p``
+    (:func:`bds_model.belt.slip_angle_table`) instead of solving Eq. 4 by Newton at every stage.
 
     Returns
     -------
-    p : ndarray (N_PARAM,)
+    p : ndarray (N_PARAM + table,)
     load_cos, load_sin, j_cos, j_sin : ndarray
         Fourier coefficients of the crank load M_LT(θc) [N·m] and of J_bs [kg·m²].
     """
@@ -93,6 +101,12 @@ def parameter_vector(scenario: Scenario, fidelity: str, load_phase0: float = 0.0
     p[dyn.P_COS_PHI2] = math.cos(g.phi2)
     p[dyn.P_INV_J_ES] = 1.0 / s.J_es
     p[dyn.P_INV_2ZEA] = 1.0 / (2.0 * s.z * s.EA)
+    if slip_table:
+        table = slip_angle_table(
+            s.F0, s.EA, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1, SLIP_TABLE_INTERVALS
+        )
+        p[dyn.P_TABLE_N] = SLIP_TABLE_INTERVALS
+        p = np.concatenate([p, table.ravel()])
     return p, load_cos, load_sin, j_cos, j_sin
 
 

@@ -60,3 +60,43 @@ def test_compiled_solver_matches_reference_from_any_warm_start(s, guess):
     assert e == pytest.approx(np.exp(MU * alpha), rel=1e-14)
     assert inv1 == pytest.approx(1 / (SPAN + alpha * R1), rel=1e-14)
     assert inv2 == pytest.approx(1 / (SPAN + alpha * R2), rel=1e-14)
+
+
+def test_slip_angle_table_interpolates_to_rounding_in_the_stiffness():
+    from bds_model import presets
+    from bds_model.integrate import SLIP_TABLE_INTERVALS, parameter_vector
+
+    s = presets.load("sec323")
+    g = s.geometry
+    p, *_ = parameter_vector(s, "paper")
+    assert p.size == dynamics.N_PARAM + 2 * (SLIP_TABLE_INTERVALS + 1)
+    u_max = belt.stretch_at_max_tension(s.F0, s.EA, s.z, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1)
+    for stretch in np.random.default_rng(1).uniform(0, u_max, 2000):
+        ref, _ = belt.slip_angle(stretch, s.F0, s.EA, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1)
+        alpha, capped, e, inv1, inv2 = dynamics.slip_angle_lookup(
+            stretch, p, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1
+        )
+        assert not capped
+        # cubic Hermite on 4096 intervals: 2e-15 rad moves K = zEA/(Lt + αR) by < 1e-15
+        # relative, i.e. rounding
+        assert abs(alpha - ref) < 3e-15
+        assert e == pytest.approx(np.exp(s.mu * alpha), rel=1e-15)
+    capped = dynamics.slip_angle_lookup(1.01 * u_max, p, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1)
+    assert capped[1] and capped[0] == g.phi1
+
+
+def test_table_and_newton_kernels_give_the_same_run():
+    from bds_model import dynamics as dyn
+    from bds_model import presets
+    from bds_model.integrate import operating_point, parameter_vector
+
+    s = presets.load("sec323")
+    runs = []
+    for table in (True, False):
+        p, lc, ls, jc, js = parameter_vector(s, "extended", slip_table=table)
+        out = np.empty((3, dyn.N_STATE))
+        diag = np.empty((3, dyn.N_DIAG))
+        dyn.rk4_integrate(operating_point(s), 0.0, 1e-3, 2000, 1000, p, lc, ls, jc, js, out, diag)
+        runs.append(out[-1, : dyn.N_MECH])
+    # both solve Eq. 4 to rounding; 2000 steps of RK4 amplify that only mildly
+    np.testing.assert_allclose(runs[0], runs[1], rtol=1e-10, atol=1e-14)
