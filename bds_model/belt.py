@@ -173,7 +173,11 @@ def slip_angle_table(F0, EA, span, R1, R2, mu, phi1, n_intervals=2048):
         a1, a2 = 1 / (span + alpha * R1), 1 / (span + alpha * R2)
         g = 2 * F0 * th - EA * s * (a1 + a2)
         dg = F0 * mu * (1 - th * th) + EA * s * (R1 * a1 * a1 + R2 * a2 * a2)
-        alpha = np.clip(alpha - g / dg, 0.0, phi1)
+        new = np.clip(alpha - g / dg, 0.0, phi1)
+        settled = np.all(np.abs(new - alpha) <= 1e-16 * new)
+        alpha = new
+        if settled:
+            break
     th = np.tanh(mu * alpha / 2)
     a1, a2 = 1 / (span + alpha * R1), 1 / (span + alpha * R2)
     dg = F0 * mu * (1 - th * th) + EA * s * (R1 * a1 * a1 + R2 * a2 * a2)

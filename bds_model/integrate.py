@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -28,6 +29,14 @@ def _check_choice(name, value, allowed):
 
 
 SLIP_TABLE_INTERVALS = 4096
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_slip_table(F0, EA, span, R1, R2, mu, phi1) -> np.ndarray:
+    """The slip-angle node table, flattened; sweeps and studies reuse one drive many times."""
+    table = slip_angle_table(F0, EA, span, R1, R2, mu, phi1, SLIP_TABLE_INTERVALS).ravel()
+    table.setflags(write=False)
+    return table
 
 
 def parameter_vector(
@@ -102,11 +111,9 @@ def parameter_vector(
     p[dyn.P_INV_J_ES] = 1.0 / s.J_es
     p[dyn.P_INV_2ZEA] = 1.0 / (2.0 * s.z * s.EA)
     if slip_table:
-        table = slip_angle_table(
-            s.F0, s.EA, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1, SLIP_TABLE_INTERVALS
-        )
+        table = _cached_slip_table(s.F0, s.EA, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1)
         p[dyn.P_TABLE_N] = SLIP_TABLE_INTERVALS
-        p = np.concatenate([p, table.ravel()])
+        p = np.concatenate([p, table])
     return p, load_cos, load_sin, j_cos, j_sin
 
 
