@@ -46,9 +46,11 @@ CONTENT_SECURITY_POLICY = "; ".join(
     (
         "default-src 'self'",
         "script-src 'self'",
-        # plotly.js sets inline style attributes on its SVG nodes and injects a <style> block;
-        # without 'unsafe-inline' here its charts lose their layout (checked in chromium).
-        "style-src 'self' 'unsafe-inline'",
+        "style-src 'self'",
+        # plotly.js injects its rules (modebar, hover, cursors) as <style> elements; without
+        # this, chromium logs violations and the charts lose those rules. Style attributes in
+        # markup stay blocked (plotly sets styles through the CSSOM, which CSP allows).
+        "style-src-elem 'self' 'unsafe-inline'",
         "img-src 'self' data:",
         "connect-src 'self'",
         "object-src 'none'",

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 from sqlalchemy import func, update
 from sqlalchemy.engine import Engine
-from sqlalchemy.exc import IntegrityError
+from sqlalchemy.exc import IntegrityError, OperationalError
 from sqlmodel import Session, col, select
 
 from app.config import Settings
@@ -34,6 +34,9 @@ log = logging.getLogger("bds.jobs")
 
 # Kinds whose summary becomes the well's fleet-table figures.
 WELL_SUMMARY_KINDS = frozenset({"full_report", "recommend", "simulate"})
+# Steps a finished job's write may fail (disk full, database locked past the busy timeout)
+# before the job is failed with the reason; meanwhile its lease is kept and the write retried.
+MAX_WRITE_FAILURES = 5
 
 
 @dataclass
@@ -43,6 +46,7 @@ class _InFlight:
     submitted: float  # time.monotonic() [s]
     over_budget: bool = False
     cancel_sent: bool = False
+    write_failures: int = 0
 
 
 class Coordinator:
@@ -188,24 +192,49 @@ class Coordinator:
     def _collect_finished(self, session: Session) -> None:
         crashed = False
         for entry in [e for e in self._in_flight.values() if e.future.done()]:
+            try:
+                crashed |= self._record(session, entry)
+            except OperationalError as exc:  # keep the outcome in memory, retry next step
+                session.rollback()
+                self._write_failed(session, entry, exc)
+                continue
             del self._in_flight[entry.job_id]
             self.executor.channel.forget(entry.job_id)
-            exc = entry.future.exception()
-            if exc is None:
-                self._succeed(session, entry.job_id, entry.future.result())
-            elif isinstance(exc, JobCancelled) and entry.over_budget:
-                limit = self.settings.job_time_budget
-                self._finish(session, entry.job_id, "failed", error=f"over the {limit:g} s budget")
-            elif isinstance(exc, JobCancelled):
-                self._finish(session, entry.job_id, "cancelled", message="cancelled")
-            elif is_worker_crash(exc):
-                crashed = True
-                self._retry_or_fail(session, entry.job_id, exc)
-            else:
-                self._finish(session, entry.job_id, "failed", error=_readable(exc))
         if crashed:
             log.warning("worker crashed; restarting the %s executor", self.executor.name)
             self.executor.restart()
+
+    def _write_failed(self, session: Session, entry: _InFlight, exc: OperationalError) -> None:
+        entry.write_failures += 1
+        reason = _readable(exc.orig or exc)
+        log.warning("storing job %s failed (%s), attempt %d", entry.job_id, reason,
+                    entry.write_failures)  # fmt: skip
+        if entry.write_failures < MAX_WRITE_FAILURES:
+            return
+        try:
+            error = f"the result could not be stored: {reason}"
+            self._finish(session, entry.job_id, "failed", error=error)
+        except OperationalError:  # still no space: the lease expires and the job re-runs
+            session.rollback()
+        del self._in_flight[entry.job_id]
+        self.executor.channel.forget(entry.job_id)
+
+    def _record(self, session: Session, entry: _InFlight) -> bool:
+        """Write a finished future's outcome; True when its worker crashed."""
+        exc = entry.future.exception()
+        if exc is None:
+            self._succeed(session, entry.job_id, entry.future.result())
+        elif isinstance(exc, JobCancelled) and entry.over_budget:
+            limit = self.settings.job_time_budget
+            self._finish(session, entry.job_id, "failed", error=f"over the {limit:g} s budget")
+        elif isinstance(exc, JobCancelled):
+            self._finish(session, entry.job_id, "cancelled", message="cancelled")
+        elif is_worker_crash(exc):
+            self._retry_or_fail(session, entry.job_id, exc)
+            return True
+        else:
+            self._finish(session, entry.job_id, "failed", error=_readable(exc))
+        return False
 
     def _owned(self, job_id: str) -> tuple:
         return (

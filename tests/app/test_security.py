@@ -62,6 +62,8 @@ def test_every_response_carries_the_security_headers(api_only):
                       "base-uri 'none'", "connect-src 'self'"):  # fmt: skip
         assert directive in policy
     assert "unsafe-eval" not in policy and "script-src 'self' 'unsafe-inline'" not in policy
+    # Style attributes stay blocked; only <style> elements (plotly's injected rules) pass.
+    assert "style-src 'self';" in policy and "style-src-elem 'self' 'unsafe-inline'" in policy
 
 
 def test_a_token_guards_reads_and_writes(locked, token):
