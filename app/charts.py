@@ -1,188 +1,538 @@
-"""Plotly figure JSON (``{"data": [...], "layout": {...}}``) built from result payloads.
+"""Every Plotly figure of the project, as ``{"data": [...], "layout": {...}}`` dicts.
 
-One function per chart, each taking the payload of the analysis kind that feeds it (see
-:data:`CHARTS`); a full_report payload carries one such payload per section. Figures are plain
-dicts, so the browser's plotly.js and ``plotly.graph_objects.Figure`` both accept them.
+The chart endpoints (:mod:`app.api.routes.charts`), the paper, compare and fleet pages
+(:mod:`app.pages`) and the CLI's HTML output (:mod:`app.figures_plotly`) all draw with these
+builders; the browser only fetches the JSON and calls ``Plotly.newPlot``. Figures are plain dicts,
+so plotly.js and ``plotly.graph_objects.Figure`` both accept them. A figure without data carries
+the reason in ``layout.meta.empty`` (the page shows it instead of a blank chart).
 
-Payload data read (SI units):
+Payload data read (SI units; see :mod:`app.jobs.tasks`):
 
 - ``simulate``: ``series`` with ``t`` [s], ``omega1``/``omega2`` [rad/s], ``F1``/``F2`` [N],
-  ``M_ed``/``M_bf`` [N*m].
-- ``amplitude_frequency``: ``result`` = ``AmplitudeFrequencyCurve.to_dict()``: ``frequencies``
-  [rad/s] and per sweep ``curves[up|down].values`` (``A_theta1``/``A_theta2`` [rad], ``A_K1``
-  [N/m]) and ``curves[...].jumps[quantity]`` (``frequency_to``, ``amplitude_to``).
+  ``alpha`` [rad], ``M_ed``/``M_bf`` [N*m]; ``energy`` (``t_start``, ``t_end`` [s], ``periods``)
+  gives the load period.
+- ``amplitude_frequency``: ``result`` = ``AmplitudeFrequencyCurve.to_dict()``: ``variable``,
+  ``frequencies`` [rad/s], per sweep ``curves[up|down]`` with ``values[measure]``, ``stable``
+  (or None) and ``jumps[measure]``; ``hysteresis[measure]`` bands.
+- ``recommend``: ``result`` = ``Recommendation.to_dict()`` (ranked ``points`` with ``point``
+  = ``EnergyPoint`` dict and ``feasible``; preloads [N], losses [%], centre distances [m]).
 - ``energy_vs_preload`` / ``energy_vs_load``: ``result.points`` of ``EnergyPoint`` dicts
-  (``value``, ``F0`` [N], ``loss_percent``, ``eta_ec_energy_percent`` [%], ``ok``; a report
-  adds ``feasible``, ``result.recommended_preload`` [N] and ``result.band_preload`` [N]).
+  (``value``, ``F0`` [N], ``a`` [m], ``loss_percent``, ``eta_ec_percent`` [%], ``ok``; a report
+  adds ``feasible``, ``recommended_preload`` and ``band_preload`` [N]).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
-SWEEPS = ("up", "down")
-_DASH = {"up": "solid", "down": "dot"}
+COLORS = {
+    "up": "#1f6fb2", "down": "#d9641e", "current": "#7a3db8", "recommended": "#1a8f4c",
+    "slip": "#b22222", "infeasible": "#bbb", "band": "rgba(40,160,80,0.14)",
+    "near_optimal": "rgba(26,143,76,0.22)", "hysteresis": "rgba(200,60,60,0.12)",
+}  # fmt: skip
+SWEEP_STYLES = {
+    "up": {"line": {"color": COLORS["up"], "dash": "solid", "width": 2},
+           "marker": {"symbol": "circle", "size": 6}},
+    "down": {"line": {"color": COLORS["down"], "dash": "dash", "width": 2},
+             "marker": {"symbol": "diamond-open", "size": 8}},
+}  # fmt: skip
+SWEEPS = tuple(SWEEP_STYLES)
+# measure -> (chart title, y-axis title)
+MEASURES = {
+    "A_theta1": ("Driving (motor) pulley", "driving pulley angle amplitude A_θ1 [rad]"),
+    "A_theta2": ("Driven (gearbox) pulley", "driven pulley angle amplitude A_θ2 [rad]"),
+    "A_delta": ("Belt stretch", "belt stretch amplitude A_δ [m]"),
+    "A_K1": ("Equivalent stiffness amplitude", "equivalent stiffness amplitude A_K1 [N/m]"),
+}
+SPANS = ("all", "last_cycle")
+NO_SWEEP = (
+    "Amplitude-frequency sweeps need the paper's synthetic load (Eq. 22); this result has none "
+    "(a dynamometer-card load or a recommend-only analysis)."
+)
+NO_LOAD_SWEEP = NO_SWEEP.replace("Amplitude-frequency sweeps", "Load sweeps")
+NO_SIMULATION = "The result has no time series."
+NO_PRELOAD = "The result has no energy-vs-preload data."
+PRELOAD_TITLE = "Energy consumption against preload"
+PRELOAD_AXIS = "static preload per belt F0 [N]"
+LOSS_AXIS = "belt-drive loss [%]"
+ETA_EC = "η_ec (paper Eq. 21)"
 
 
-def _layout(title: str, x_title: str, y_title: str, **extra) -> dict:
+# ---- building blocks -------------------------------------------------------------------------
+def axis_title(label: str, unit: str) -> str:
+    """``label [unit]``, the axis title convention of the project."""
+    return f"{label} [{unit}]"
+
+
+def layout(title: str, x_title: str, y_title: str, **extra) -> dict:
+    """The common layout: titled axes, a legend under the plot, the page's font."""
     return {
-        "title": {"text": title},
-        "xaxis": {"title": {"text": x_title}},
-        "yaxis": {"title": {"text": y_title}},
-        "legend": {"orientation": "h"},
-        "margin": {"t": 50, "r": 20},
+        "title": {"text": title, "font": {"size": 15}},
+        "xaxis": {"title": {"text": x_title}, "zeroline": False},
+        "yaxis": {"title": {"text": y_title}, "zeroline": False},
+        "legend": {"orientation": "h", "y": -0.22},
+        "margin": {"t": 50, "r": 30, "l": 70, "b": 80},
+        "font": {"family": "system-ui, sans-serif", "size": 12},
+        "autosize": True,
         **extra,
     }
 
 
-def _line(x, y, name: str, **extra) -> dict:
-    return {"type": "scatter", "mode": "lines", "x": list(x), "y": list(y), "name": name, **extra}
+def trace(x: Sequence, y: Sequence, name: str, mode: str = "lines", **extra) -> dict:
+    """A scatter trace (lines by default)."""
+    return {"type": "scatter", "mode": mode, "x": list(x), "y": list(y), "name": name, **extra}
 
 
-def time_series(payload: dict) -> dict:
-    """Pulley speeds, belt tensions and torques against time, three stacked panels."""
-    s = payload["series"]
-    panels = (
-        (("omega1", "ω1"), ("omega2", "ω2"), "speed [rad/s]"),
-        (("F1", "F1 tight"), ("F2", "F2 slack"), "tension [N]"),
-        (("M_ed", "M_ed motor"), ("M_bf", "M_bf load"), "torque [N·m]"),
-    )
-    data, layout = [], _layout("Time series", "", "")
-    layout["grid"] = {"rows": 3, "columns": 1, "pattern": "coupled"}
-    for i, (first, second, y_title) in enumerate(panels, start=1):
-        axis = "" if i == 1 else str(i)
-        for key, label in (first, second):
-            data.append(_line(s["t"], s[key], label, xaxis=f"x{axis}", yaxis=f"y{axis}"))
-        layout[f"yaxis{axis}"] = {"title": {"text": y_title}}
-    layout["xaxis"] = {"title": {"text": "t [s]"}}
-    return {"data": data, "layout": layout}
+def empty_figure(title: str, reason: str) -> dict:
+    """A figure without data whose ``layout.meta.empty`` says why."""
+    return {"data": [], "layout": layout(title, "", "", meta={"empty": reason})}
 
 
-def _sweep_traces(result: dict, quantities: tuple[str, ...]) -> list[dict]:
+def band_shape(x0: float, x1: float, color: str, name: str, showlegend: bool = True) -> dict:
+    """A full-height shaded x band, listed in the legend as ``name``."""
+    return {
+        "type": "rect", "xref": "x", "yref": "paper", "x0": x0, "x1": x1, "y0": 0, "y1": 1,
+        "fillcolor": color, "line": {"width": 0}, "layer": "below", "name": name,
+        "showlegend": showlegend,
+    }  # fmt: skip
+
+
+def retitled(figure: dict, text: str) -> dict:
+    """``figure`` with another title."""
+    title = {**figure["layout"]["title"], "text": text}
+    return {**figure, "layout": {**figure["layout"], "title": title}}
+
+
+def masked(values: Sequence, keep: Sequence[bool]) -> list:
+    """``values`` where ``keep`` is true, None elsewhere (so plotly breaks the line)."""
+    return [v if k else None for v, k in zip(values, keep, strict=True)]
+
+
+def jump_trace(jumps: list[dict], name: str, color: str, showlegend: bool = True) -> dict:
+    """Each jump as a thick translucent segment from its start to its landing point."""
+    x, y = [], []
+    for jump in jumps:
+        x += [jump["frequency_from"], jump["frequency_to"], None]
+        y += [jump["amplitude_from"], jump["amplitude_to"], None]
+    return trace(
+        x, y, name, "lines+markers", line={"color": color, "width": 4, "dash": "solid"},
+        opacity=0.45, marker={"symbol": "triangle-up", "size": 9}, showlegend=showlegend,
+    )  # fmt: skip
+
+
+def hysteresis_shapes(bands: list[dict]) -> list[dict]:
+    """Frequency ranges where the up and down sweeps differ, shaded (one legend entry)."""
+    return [
+        band_shape(b["frequency_low"], b["frequency_high"], COLORS["hysteresis"],
+                   "hysteresis band", showlegend=i == 0)
+        for i, b in enumerate(bands)
+    ]  # fmt: skip
+
+
+# ---- time series -----------------------------------------------------------------------------
+# (y-axis title, ((series key, trace name, colour, dash), ...)) per panel, top to bottom
+TIME_PANELS = (
+    ("speed [rad/s]", (("omega1", "ω1 motor pulley", "up", "solid"),
+                       ("omega2", "ω2 gearbox pulley", "down", "dash"))),
+    ("tension [N]", (("F1", "F1 tight side", "current", "solid"),
+                     ("F2", "F2 slack side", "recommended", "dash"))),
+    ("slip angle [rad]", (("alpha", "α slip angle", "slip", "solid"),)),
+    ("torque [N·m]", (("M_ed", "M_ed motor", "up", "solid"),
+                      ("M_bf", "M_bf at the driven pulley", "down", "dash"))),
+)  # fmt: skip
+
+
+def load_period(payload: dict) -> float | None:
+    """The load period of a simulation payload from its energy window [s], if it has one."""
+    energy = payload.get("energy") or {}
+    if not energy.get("periods"):
+        return None
+    return (energy["t_end"] - energy["t_start"]) / energy["periods"]
+
+
+def _window(t: list[float], period: float | None) -> int:
+    """Index where the last load cycle starts (0 for the whole run)."""
+    if period is None:
+        return 0
+    start = t[-1] - period
+    return next(i for i, value in enumerate(t) if value >= start)
+
+
+def time_series(payload: dict, span: str = "all") -> dict:
+    """Pulley speeds, belt tensions, slip angle and torques against time, stacked panels.
+
+    ``span="last_cycle"`` keeps the last load period (time counted from its start); the whole
+    run otherwise, and when the payload has no energy window.
+    """
+    s = payload.get("series") or {}
+    if not s.get("t"):
+        return empty_figure("Time series", NO_SIMULATION)
+    first = _window(s["t"], load_period(payload) if span == "last_cycle" else None)
+    t = [v - s["t"][first] for v in s["t"][first:]] if first else s["t"]
+    x_title = "time in the last load cycle t [s]" if first else "time t [s]"
+    fig_layout = layout("One load cycle" if first else "Time series", x_title, "")
+    panels = [(y_title, [c for c in curves if c[0] in s]) for y_title, curves in TIME_PANELS]
+    panels = [p for p in panels if p[1]]
+    fig_layout["grid"] = {"rows": len(panels), "columns": 1, "pattern": "coupled",
+                          "roworder": "top to bottom"}  # fmt: skip
+    fig_layout["legend"]["y"] = -0.12
+    data = []
+    for row, (y_title, curves) in enumerate(panels, start=1):
+        axis = "" if row == 1 else str(row)
+        fig_layout[f"yaxis{axis}"] = {"title": {"text": y_title}}
+        for key, name, color, dash in curves:
+            style = {"color": COLORS[color], "dash": dash, "width": 1.6}
+            data.append(trace(t, s[key][first:], name, xaxis="x", yaxis=f"y{axis}", line=style))
+    return {"data": data, "layout": fig_layout}
+
+
+# ---- amplitude-frequency ---------------------------------------------------------------------
+def _sweep_traces(result: dict, measure: str, unit: str) -> list[dict]:
     traces = []
-    for sweep, curve in result["curves"].items():
-        for quantity in quantities:
-            values = curve["values"].get(quantity)
-            if values is not None:
-                dash = {"dash": _DASH.get(sweep, "solid")}
-                name = f"{quantity} ({sweep})"
-                traces.append(_line(result["frequencies"], values, name, line=dash))
+    hover = f"%{{x:.3g}} rad/s<br>%{{y:.4g}} {unit}"
+    for direction, style in SWEEP_STYLES.items():
+        curve = (result.get("curves") or {}).get(direction)
+        if not curve:
+            continue
+        y = curve["values"].get(measure) or []
+        base = {"hovertemplate": hover, **style}
+        stable = curve.get("stable")
+        if isinstance(stable, list):
+            unstable = {
+                **base,
+                "line": {**style["line"], "dash": "dot", "width": 1},
+                "marker": {**style["marker"], "symbol": "x-thin-open"},
+            }
+            parts = (
+                (f"{direction} sweep (stable)", masked(y, stable), base),
+                (f"{direction} sweep (unstable)", masked(y, [not v for v in stable]), unstable),
+            )
+        else:
+            parts = ((f"{direction} sweep", y, base),)
+        for name, values, extra in parts:
+            traces.append(trace(result["frequencies"], values, name, "lines+markers", **extra))
+        jumps = (curve.get("jumps") or {}).get(measure) or []
+        if jumps:
+            traces.append(jump_trace(jumps, f"jump ({direction} sweep)", style["line"]["color"]))
     return traces
 
 
-def _jump_markers(result: dict, quantities: tuple[str, ...]) -> list[dict]:
-    jumps = [
-        (sweep, jump)
-        for sweep, curve in result["curves"].items()
-        for quantity in quantities
-        for jump in (curve.get("jumps") or {}).get(quantity, [])
-    ]
-    if not jumps:
-        return []
-    return [
-        {
-            "type": "scatter",
-            "mode": "markers",
-            "x": [j["frequency_to"] for _, j in jumps],
-            "y": [j["amplitude_to"] for _, j in jumps],
-            "name": "jumps",
-            "marker": {"symbol": "x", "size": 11},
-            "text": [f"jump ({sweep} sweep)" for sweep, _ in jumps],
-        }
-    ]
-
-
-ANGLE_AMPLITUDES = ("A_theta1", "A_theta2")
-STIFFNESS_AMPLITUDES = ("A_K1",)
-
-
-def amplitude_frequency(payload: dict) -> dict:
-    """Pulley angle amplitudes against load frequency, sweep up (solid) and down (dotted)."""
-    result = payload["result"]
-    data = _sweep_traces(result, ANGLE_AMPLITUDES) + _jump_markers(result, ANGLE_AMPLITUDES)
-    layout = _layout("Amplitude-frequency", "frequency [rad/s]", "angle amplitude [rad]")
-    return {"data": data, "layout": layout}
+def amplitude_frequency(payload: dict, measure: str = "A_theta1") -> dict:
+    """One amplitude against the swept frequency: up and down sweeps in distinct styles, stable
+    and unstable parts where computed, jumps and hysteresis bands marked."""
+    title, y_title = MEASURES[measure]
+    result = payload.get("result")
+    if not result or not result.get("frequencies"):
+        return empty_figure(title, NO_SWEEP)
+    variable = (
+        "inertia frequency ω_J" if result.get("variable") == "omega_J" else "load frequency ω_f"
+    )
+    unit = y_title.rsplit("[", 1)[1].rstrip("]")
+    fig_layout = layout(title, axis_title(variable, "rad/s"), y_title)
+    bands = (result.get("hysteresis") or {}).get(measure) or []
+    fig_layout["shapes"] = hysteresis_shapes(bands)
+    note = (
+        f"{len(bands)} hysteresis band(s)" if bands else "no hysteresis: up and down sweeps agree"
+    )
+    fig_layout["annotations"] = [
+        {"text": note, "xref": "paper", "yref": "paper", "x": 1, "y": 1.06, "showarrow": False,
+         "font": {"size": 11, "color": "#555"}}
+    ]  # fmt: skip
+    return {"data": _sweep_traces(result, measure, unit), "layout": fig_layout}
 
 
 def stiffness_amplitude(payload: dict) -> dict:
-    """Amplitude of the tight-side equivalent stiffness K1 against load frequency."""
-    result = payload["result"]
-    data = _sweep_traces(result, STIFFNESS_AMPLITUDES)
-    data += _jump_markers(result, STIFFNESS_AMPLITUDES)
-    layout = _layout("Stiffness amplitude", "frequency [rad/s]", "K1 amplitude [N/m]")
-    return {"data": data, "layout": layout}
+    """Amplitude of the tight-side equivalent stiffness K1 against the swept frequency."""
+    return amplitude_frequency(payload, "A_K1")
 
 
-def _energy_traces(points: list[dict], x: list) -> list[dict]:
-    return [
-        _line(x, [p["loss_percent"] for p in points], "loss [%]", mode="lines+markers"),
-        _line(
-            x,
-            [p["eta_ec_energy_percent"] for p in points],
-            "η_ec,E [%]",
-            yaxis="y2",
-            line={"dash": "dot"},
-        ),
-    ]
+# ---- energy against preload ------------------------------------------------------------------
+def preload_points(payload: dict) -> tuple[list[dict], dict | None]:
+    """``EnergyPoint`` dicts with ``feasible``, ascending in F0, and the recommendation if any.
+
+    A recommend payload gives its ranked points (feasible as ranked); an energy-vs-preload
+    payload its points (feasible as given, else ``ok``).
+    """
+    result = payload.get("result") or {}
+    if payload.get("kind") == "recommend":
+        points = [{**p["point"], "feasible": p["feasible"]} for p in result.get("points") or []]
+        rec = result
+    else:
+        points = [
+            {**p, "feasible": p.get("feasible", p.get("ok"))} for p in result.get("points") or []
+        ]
+        rec = None
+    return sorted(points, key=lambda p: p["F0"]), rec
 
 
-def _energy_layout(title: str, x_title: str) -> dict:
-    layout = _layout(title, x_title, "belt-drive loss [%]")
-    layout["yaxis2"] = {"title": {"text": "η_ec,E [%]"}, "overlaying": "y", "side": "right"}
-    return layout
+def log_ticks(low: float, high: float, n: int) -> list[float]:
+    """About ``n`` round values (two significant digits) spread evenly on a log scale."""
+    values = []
+    for i in range(n):
+        value = low * (high / low) ** (i / (n - 1)) if n > 1 else low
+        step = 10 ** (math.floor(math.log10(value)) - 1)
+        values.append(round(value / step) * step)
+    return sorted(set(values))
+
+
+def interpolate(points: list[dict], x_key: str, y_key: str, x: float) -> float:
+    """``y_key`` at ``x``, linear between points sorted by ``x_key`` (held at the ends)."""
+    for p, q in zip(points, points[1:], strict=False):
+        if x <= q[x_key]:
+            width = (q[x_key] - p[x_key]) or 1.0
+            return p[y_key] + (q[y_key] - p[y_key]) * (x - p[x_key]) / width
+    return points[-1][y_key]
+
+
+def _loss_trace(points: list[dict]) -> dict:
+    colors = [COLORS["up"] if p["feasible"] else COLORS["infeasible"] for p in points]
+    text = [
+        f"a = {p['a'] * 1e3:.1f} mm" + ("" if p["feasible"] else " (not feasible)")
+        if p.get("a") is not None else ""
+        for p in points
+    ]  # fmt: skip
+    return trace(
+        [p["F0"] for p in points], [p["loss_percent"] for p in points], "loss", "lines+markers",
+        line={"color": COLORS["up"]}, marker={"color": colors, "size": 7}, text=text,
+        hovertemplate="F0 %{x:.0f} N<br>loss %{y:.2f} %<br>%{text}<extra></extra>",
+    )  # fmt: skip
+
+
+def _eta_trace(points: list[dict], x: list[float]) -> dict:
+    return trace(
+        x, [p.get("eta_ec_percent") for p in points], ETA_EC, "lines+markers", yaxis="y2",
+        line={"color": COLORS["down"], "dash": "dash"},
+        hovertemplate="%{x:.4g}<br>η_ec %{y:.2f} %<extra></extra>",
+    )  # fmt: skip
+
+
+def _vertical(x: float, y_range: list[float], name: str, color: str) -> dict:
+    return trace(
+        [x, x], y_range, name, line={"color": color, "dash": "dot", "width": 2},
+        hovertemplate=f"{name}: %{{x:.0f}} N<extra></extra>",
+    )  # fmt: skip
+
+
+def _marker(x: float, y: float, name: str, color: str, symbol: str, size: int) -> dict:
+    return trace([x], [y], name, "markers", marker={"color": color, "size": size, "symbol": symbol})
+
+
+def _recommendation_traces(rec: dict, y_range: list[float]) -> list[dict]:
+    traces = []
+    if rec.get("slip_threshold_preload"):
+        traces.append(_vertical(rec["slip_threshold_preload"], y_range, "slip threshold",
+                                COLORS["slip"]))  # fmt: skip
+    if rec.get("current_preload") and rec.get("current_loss_percent") is not None:
+        traces.append(_marker(rec["current_preload"], rec["current_loss_percent"],
+                              "current setting", COLORS["current"], "square", 13))  # fmt: skip
+    if rec.get("feasible"):
+        traces.append(_marker(rec["preload"], rec["loss_percent"], "recommended",
+                              COLORS["recommended"], "star", 15))  # fmt: skip
+    return traces
+
+
+def _recommended_from_section(result: dict, points: list[dict]) -> list[dict]:
+    """The recommended marker of an energy-vs-preload section that names its preload."""
+    preload = result.get("recommended_preload")
+    if preload is None:
+        return []
+    loss = interpolate(points, "F0", "loss_percent", preload)
+    return [_marker(preload, loss, "recommended", COLORS["recommended"], "star", 15)]
+
+
+def _preload_shapes(points: list[dict], near_optimal: Sequence[float] | None) -> list[dict]:
+    shapes = []
+    feasible = [p["F0"] for p in points if p["feasible"]]
+    if feasible:
+        shapes.append(band_shape(min(feasible), max(feasible), COLORS["band"], "feasible band"))
+    if near_optimal and None not in near_optimal:
+        shapes.append(band_shape(*near_optimal, COLORS["near_optimal"], "near-optimal band"))
+    return shapes
+
+
+def _log_preload_axes(fig_layout: dict, points: list[dict]) -> None:
+    """A log F0 axis with round ticks and, on top, the same ticks as centre distance [mm]."""
+    ticks = log_ticks(points[0]["F0"], points[-1]["F0"], 6)
+    fig_layout["xaxis"].update(type="log", tickmode="array", tickvals=ticks,
+                               ticktext=[f"{f:,.0f}" for f in ticks])  # fmt: skip
+    if any(p.get("a") is None for p in points):
+        return
+    distances = [interpolate(points, "F0", "a", f) * 1e3 for f in ticks]
+    fig_layout["xaxis2"] = {
+        "overlaying": "x", "side": "top", "type": "log", "matches": "x", "tickmode": "array",
+        "tickangle": 0, "tickvals": ticks, "ticktext": [f"{a:,.1f}" for a in distances],
+        "title": {"text": "centre distance a [mm]", "standoff": 6},
+    }  # fmt: skip
+    fig_layout["margin"]["t"] = 110
 
 
 def energy_vs_preload(payload: dict) -> dict:
-    """Loss and η_ec,E against preload; feasible band shaded, recommendation marked."""
-    result = payload["result"]
-    points = result["points"]
-    preloads = [p["F0"] for p in points]
-    layout = _energy_layout("Energy vs preload", "preload per belt F0 [N]")
-    band = result.get("band_preload") or _feasible_extent(points)
-    shapes = []
-    if band:
-        shapes.append(
-            {"type": "rect", "xref": "x", "yref": "paper", "x0": band[0], "x1": band[1],
-             "y0": 0, "y1": 1, "fillcolor": "rgba(40,160,80,0.12)", "line": {"width": 0},
-             "layer": "below"}
-        )  # fmt: skip
-    recommended = result.get("recommended_preload")
-    if recommended is not None:
-        shapes.append(
-            {"type": "line", "xref": "x", "yref": "paper", "x0": recommended, "x1": recommended,
-             "y0": 0, "y1": 1, "line": {"dash": "dash", "color": "rgb(40,120,60)"}}
-        )  # fmt: skip
-        a = (payload.get("summary") or {}).get("recommended_centre_distance")
-        text = f"recommended F0 = {recommended:.0f} N" + (f", a = {a:.4f} m" if a else "")
-        layout["annotations"] = [
-            {"text": text, "xref": "paper", "yref": "paper", "x": 1, "y": 1.08,
-             "showarrow": False},
-        ]  # fmt: skip
-    layout["shapes"] = shapes
-    return {"data": _energy_traces(points, preloads), "layout": layout}
-
-
-def _feasible_extent(points: list[dict]) -> list[float] | None:
-    inside = [p["F0"] for p in points if p.get("feasible", p.get("ok"))]
-    return [min(inside), max(inside)] if inside else None
+    """Loss and η_ec against preload (log axis, centre distance [mm] on top): feasible band,
+    near-optimal band, slip threshold, current and recommended setting when known."""
+    points, rec = preload_points(payload)
+    if not points:
+        return empty_figure(PRELOAD_TITLE, NO_PRELOAD)
+    losses = [p["loss_percent"] for p in points if p["loss_percent"] is not None]
+    y_range = [0.0, max(losses, default=1.0) * 1.08]
+    data = [_loss_trace(points), _eta_trace(points, [p["F0"] for p in points])]
+    if rec:
+        data += _recommendation_traces(rec, y_range)
+    else:
+        data += _recommended_from_section(payload["result"], points)
+    fig_layout = layout(PRELOAD_TITLE, PRELOAD_AXIS, LOSS_AXIS)
+    fig_layout["yaxis"]["range"] = y_range
+    fig_layout["yaxis2"] = {"title": {"text": "η_ec [%]"}, "overlaying": "y", "side": "right"}
+    near_optimal = (rec or payload["result"]).get("band_preload")
+    fig_layout["shapes"] = _preload_shapes(points, near_optimal)
+    _log_preload_axes(fig_layout, points)
+    if "xaxis2" in fig_layout:  # an invisible trace on x2, or plotly does not draw that axis
+        data.append(trace([points[0]["F0"]], [None], "", xaxis="x2", showlegend=False,
+                          hoverinfo="skip"))  # fmt: skip
+    fig_layout["title"].update(y=0.98, yref="container", yanchor="top")
+    fig_layout["margin"]["r"] = 70
+    fig_layout["legend"]["y"] = -0.3
+    return {"data": data, "layout": fig_layout}
 
 
 def energy_vs_load(payload: dict) -> dict:
-    """Loss and η_ec,E against the swept load term (M2 by default)."""
-    result = payload["result"]
-    points = result["points"]
-    x_title = f"{result.get('parameter', 'M2')} [{result.get('unit', 'N*m')}]"
-    layout = _energy_layout("Energy vs load", x_title)
-    return {"data": _energy_traces(points, [p["value"] for p in points]), "layout": layout}
+    """Loss and η_ec (paper Eq. 21) against the swept load torque (M2 by default)."""
+    result = payload.get("result") or {}
+    points = result.get("points") or []
+    title = "Energy consumption against load torque"
+    if not points:
+        return empty_figure(title, NO_LOAD_SWEEP)
+    x = [p["value"] for p in points]
+    parameter = result.get("parameter", "M2")
+    x_title = axis_title(f"maximum load torque {parameter}", result.get("unit", "N*m"))
+    hover = f"{parameter} %{{x:.0f}}<br>loss %{{y:.2f}} %<extra></extra>"
+    loss_y = [p["loss_percent"] for p in points]
+    loss = trace(
+        x, loss_y, "loss", "lines+markers", line={"color": COLORS["up"]}, hovertemplate=hover
+    )
+    fig_layout = layout(title, x_title, LOSS_AXIS)
+    fig_layout["yaxis2"] = {"title": {"text": "η_ec [%]"}, "overlaying": "y", "side": "right"}
+    fig_layout["margin"]["r"] = 70
+    return {"data": [loss, _eta_trace(points, x)], "layout": fig_layout}
 
 
-# chart name -> (analysis kind whose payload it reads, builder)
-CHARTS: dict[str, tuple[str, Callable[[dict], dict]]] = {
-    "time_series": ("simulate", time_series),
-    "amplitude_frequency": ("amplitude_frequency", amplitude_frequency),
-    "stiffness_amplitude": ("amplitude_frequency", stiffness_amplitude),
-    "energy_vs_preload": ("energy_vs_preload", energy_vs_preload),
-    "energy_vs_load": ("energy_vs_load", energy_vs_load),
+def compare_preload(entries: Sequence[tuple[str, dict | None]]) -> dict:
+    """Loss against preload of several recommendations on one chart (compare view).
+
+    ``entries`` are (legend label, ``Recommendation.to_dict()`` or None) pairs.
+    """
+    data, marks = [], []
+    for label, rec in entries:
+        if not rec or not rec.get("points"):
+            continue
+        points, _ = preload_points({"kind": "recommend", "result": rec})
+        hover = "F0 %{x:.0f} N<br>loss %{y:.2f} %<extra></extra>"
+        x, y = [p["F0"] for p in points], [p["loss_percent"] for p in points]
+        data.append(trace(x, y, label, "lines+markers", hovertemplate=hover))
+        if rec.get("feasible"):
+            marks.append(trace([rec["preload"]], [rec["loss_percent"]], f"{label}: recommended",
+                               "markers", marker={"symbol": "star", "size": 14}))  # fmt: skip
+    title = "Loss against preload"
+    if not data:
+        return empty_figure(title, "None of the compared analyses has a preload sweep.")
+    fig_layout = layout(title, PRELOAD_AXIS, LOSS_AXIS)
+    fig_layout["xaxis"]["type"] = "log"
+    return {"data": data + marks, "layout": fig_layout}
+
+
+def fleet_savings(names: Sequence[str], savings: Sequence[float], currency: str) -> dict:
+    """Yearly money saving of each well with a recommendation, as bars in the given order."""
+    if not names:
+        return empty_figure("", "No well has a recommendation yet: run a batch to get the savings.")
+    bars = {
+        "type": "bar", "name": "yearly saving", "x": list(names), "y": list(savings),
+        "marker": {"color": COLORS["recommended"]},
+        "hovertemplate": f"%{{x}}: %{{y:,.2f}} {currency}/yr<extra></extra>",
+    }  # fmt: skip
+    fig_layout = layout("", "well", axis_title("yearly saving", f"{currency}/yr"))
+    fig_layout["margin"] = {"t": 20, "b": 90, "l": 70, "r": 20}
+    fig_layout["showlegend"] = False
+    return {"data": [bars], "layout": fig_layout}
+
+
+# ---- panels of bds_model.figures (CLI figures, sweeps and energy studies) ----------------------
+def _series_name(series: dict) -> str:
+    sweep = series.get("sweep")
+    return f"{series['label']} ({sweep})" if sweep else series["label"]
+
+
+def panel_figure(panel: dict, title: str = "") -> dict:
+    """One panel of :func:`bds_model.figures.run_figure` with titled axes in units: sweeps up
+    (solid) and down (dashed), jumps, hysteresis bands and reference lines."""
+    x = panel["x"]
+    data = []
+    for series in panel["series"]:
+        name = _series_name(series)
+        style = SWEEP_STYLES.get(series.get("sweep"))
+        line = {"dash": style["line"]["dash"]} if style else {}
+        data.append(trace(x["values"], series["y"], name, line=line))
+        if series.get("jumps"):
+            color = style["line"]["color"] if style else COLORS["slip"]
+            data.append(jump_trace(series["jumps"], f"jump: {name}", color, showlegend=False))
+    fig_layout = layout(
+        f"{title} {panel['title']}".strip(),
+        axis_title(x["label"], x["unit"]),
+        axis_title(panel["y"]["label"], panel["y"]["unit"]),
+    )
+    if x.get("log"):
+        fig_layout["xaxis"]["type"] = "log"
+    references = panel.get("references") or []
+    fig_layout["shapes"] = hysteresis_shapes(panel.get("hysteresis") or []) + [
+        {"type": "line", "xref": "x", "yref": "paper", "x0": r["x"], "x1": r["x"], "y0": 0,
+         "y1": 1, "line": {"dash": "dash", "width": 1}}
+        for r in references
+    ]  # fmt: skip
+    fig_layout["annotations"] = [
+        {"text": r["label"], "xref": "x", "yref": "paper", "x": r["x"], "y": 1.0,
+         "showarrow": False, "xanchor": "left"}
+        for r in references
+    ]  # fmt: skip
+    return {"data": data, "layout": fig_layout}
+
+
+# ---- charts of a stored result ---------------------------------------------------------------
+class ChartOptionError(ValueError):
+    """An option the chart does not take, or a value it does not know."""
+
+
+@dataclass(frozen=True)
+class Chart:
+    """A chart of a stored result.
+
+    Attributes
+    ----------
+    sources : tuple of str
+        Analysis kinds whose payload feeds it, preferred first.
+    build : callable
+        ``build(section_payload, **options) -> figure``.
+    options : dict
+        Option name -> allowed values.
+    missing : str
+        Why a result without any of the sources has no such chart.
+    """
+
+    sources: tuple[str, ...]
+    build: Callable[..., dict]
+    options: dict
+    missing: str
+
+
+CHARTS: dict[str, Chart] = {
+    "time_series": Chart(("simulate",), time_series, {"span": SPANS}, NO_SIMULATION),
+    "amplitude_frequency": Chart(
+        ("amplitude_frequency",), amplitude_frequency, {"measure": tuple(MEASURES)}, NO_SWEEP
+    ),
+    "stiffness_amplitude": Chart(("amplitude_frequency",), stiffness_amplitude, {}, NO_SWEEP),
+    "energy_vs_preload": Chart(
+        ("recommend", "energy_vs_preload"), energy_vs_preload, {}, NO_PRELOAD
+    ),
+    "energy_vs_load": Chart(("energy_vs_load",), energy_vs_load, {}, NO_LOAD_SWEEP),
 }
 
 
@@ -195,15 +545,35 @@ def section_for(kind: str, payload: dict, source_kind: str) -> dict | None:
     return None
 
 
+def _source(kind: str, payload: dict, chart: Chart) -> dict | None:
+    sections = (section_for(kind, payload, source) for source in chart.sources)
+    return next((s for s in sections if s), None)
+
+
 def available(kind: str, payload: dict) -> list[str]:
     """Charts a result of ``kind`` can draw."""
-    return [name for name, (src, _) in CHARTS.items() if section_for(kind, payload, src)]
+    return [name for name, chart in CHARTS.items() if _source(kind, payload, chart)]
 
 
-def figure(kind: str, payload: dict, chart: str) -> dict:
-    """The figure ``chart`` for a result; ``KeyError`` if the result cannot feed it."""
-    source_kind, build = CHARTS[chart]
-    section = section_for(kind, payload, source_kind)
+def missing(kind: str, payload: dict) -> dict[str, str]:
+    """Charts a result of ``kind`` cannot draw, with the reason."""
+    drawable = set(available(kind, payload))
+    return {name: chart.missing for name, chart in CHARTS.items() if name not in drawable}
+
+
+def figure(kind: str, payload: dict, chart: str, **options) -> dict:
+    """The figure ``chart`` for a result; ``KeyError`` if the result cannot feed it,
+    :class:`ChartOptionError` for an option the chart does not take."""
+    spec = CHARTS[chart]
+    for name, value in options.items():
+        allowed = spec.options.get(name)
+        if allowed is None:
+            raise ChartOptionError(
+                f"chart {chart!r} takes no {name!r}; options: {list(spec.options)}"
+            )
+        if value not in allowed:
+            raise ChartOptionError(f"{name} = {value!r} is not one of {list(allowed)}")
+    section = _source(kind, payload, spec)
     if section is None:
         raise KeyError(chart)
-    return build(section)
+    return spec.build(section, **options)

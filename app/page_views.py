@@ -280,3 +280,14 @@ def differing_fields(configs: list[dict]) -> list[tuple[str, list]]:
         if any(v != values[0] for v in values[1:]):
             rows.append((key, values))
     return rows
+
+
+def compare_labels(columns: list[tuple[Result, object]]) -> list[str]:
+    """A distinct legend label per compared (result, snapshot): well, version, time."""
+    labels = []
+    for result, snapshot in columns:
+        name = snapshot.name if snapshot else f"well {result.well_id}"
+        version = f" v{snapshot.well_version}" if snapshot else ""
+        label = f"{name}{version} ({result.created_at:%Y-%m-%d %H:%M:%S})"
+        labels.append(label if label not in labels else f"{label} #{len(labels) + 1}")
+    return labels

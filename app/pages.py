@@ -14,7 +14,7 @@ from fastapi.responses import HTMLResponse, JSONResponse, Response
 from fastapi.templating import Jinja2Templates
 from sqlmodel import Session, col, select
 
-from app import page_views, paper_views
+from app import charts, page_views, paper_views
 from app.api.deps import SessionDep
 from app.models import Job, Result, Well, WellSnapshot
 from app.schemas import WellConfig
@@ -117,14 +117,8 @@ def _compared_jobs(session: Session, jobs: str, wells: str) -> tuple[list[str], 
     return job_ids, problems
 
 
-@router.get("/compare", response_class=HTMLResponse)
-def compare_page(
-    request: Request,
-    session: SessionDep,
-    jobs: Annotated[str, Query(description="comma-separated job ids")] = "",
-    wells: Annotated[str, Query(description="comma-separated well ids")] = "",
-) -> HTMLResponse:
-    job_ids, problems = _compared_jobs(session, jobs, wells)
+def _compare_columns(session: Session, job_ids: list[str], problems: list[str]) -> list[tuple]:
+    """(result, snapshot, recommendation dict) of each job that has a result."""
     columns = []
     for job_id in job_ids:
         result = session.exec(select(Result).where(Result.job_id == job_id)).first()
@@ -133,6 +127,18 @@ def compare_page(
             continue
         snapshot = session.get(WellSnapshot, result.snapshot_id) if result.snapshot_id else None
         columns.append((result, snapshot, page_views.recommendation_of(result.payload) or {}))
+    return columns
+
+
+@router.get("/compare", response_class=HTMLResponse)
+def compare_page(
+    request: Request,
+    session: SessionDep,
+    jobs: Annotated[str, Query(description="comma-separated job ids")] = "",
+    wells: Annotated[str, Query(description="comma-separated well ids")] = "",
+) -> HTMLResponse:
+    job_ids, problems = _compared_jobs(session, jobs, wells)
+    columns = _compare_columns(session, job_ids, problems)
     differing = page_views.differing_fields([s.config if s else {} for _, s, _ in columns])
     candidates = session.exec(select(Well).order_by(col(Well.name))).all()
     return _page(
@@ -144,6 +150,31 @@ def compare_page(
         problems=problems,
         candidates=candidates,
     )
+
+
+@router.get("/compare/figure.json")
+def compare_figure(
+    session: SessionDep,
+    jobs: Annotated[str, Query(description="comma-separated job ids")] = "",
+) -> JSONResponse:
+    job_ids = [j for j in jobs.split(",") if j][:MAX_COMPARED]
+    columns = _compare_columns(session, job_ids, [])
+    labels = page_views.compare_labels([(r, s) for r, s, _ in columns])
+    entries = [(label, rec) for label, (_, _, rec) in zip(labels, columns, strict=True)]
+    return JSONResponse(charts.compare_preload(entries))
+
+
+@router.get("/fleet/savings.json")
+def fleet_savings(
+    session: SessionDep,
+    wells: Annotated[str, Query(description="comma-separated well ids, in chart order")] = "",
+) -> JSONResponse:
+    rows = {row.id: row for row in page_views.fleet_rows(session)}
+    shown = [rows[int(w)] for w in wells.split(",") if w.isdigit() and int(w) in rows]
+    saving = [r for r in shown if r.yearly_saving is not None]
+    currency = saving[0].currency if saving else ""
+    names, values = [r.name for r in saving], [r.yearly_saving for r in saving]
+    return JSONResponse(charts.fleet_savings(names, values, currency))
 
 
 @router.get("/paper", response_class=HTMLResponse)
@@ -158,7 +189,7 @@ def paper_page(request: Request) -> HTMLResponse:
 @router.get("/paper/{name}/figure.json")
 def paper_figure(name: str) -> JSONResponse:
     try:
-        return JSONResponse(paper_views.paper_figure(name))
+        return JSONResponse(paper_views.paper_chart(name))
     except ValueError as exc:
         body = {"title": "Not found", "status": 404, "detail": str(exc)}
         return JSONResponse(body, status_code=404, media_type="application/problem+json")

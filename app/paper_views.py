@@ -1,9 +1,9 @@
 """The paper page's figures: each preset of :mod:`bds_model.presets` run through the model.
 
-Each figure is a payload in the shape the analysis tasks produce (``kind`` plus ``result`` or
-``series``), so the browser draws it with the same code as a well's report. Grids are coarse
+Each case runs into a payload in the shape the analysis tasks produce (``kind`` plus ``result``
+or ``series``), drawn by the same :mod:`app.charts` builder as a well's report. Grids are coarse
 on purpose (each figure takes about a second) and results are cached per process; the page
-fetches them one at a time.
+fetches the figures one at a time.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from functools import lru_cache
 import numpy as np
 
 import bds_model
+from app import charts
 from app.jobs.tasks import SIMULATION_SERIES, plain
 from bds_model import presets
 
@@ -30,6 +31,13 @@ FREQUENCIES = np.linspace(2.0, 30.0, 8)  # [rad/s]
 PRELOADS = np.linspace(500.0, 6000.0, 8)  # [N]
 LOAD_TORQUES = np.linspace(2000.0, 8000.0, 6)  # [N*m]
 SIMULATED_PERIODS = 2.0  # [load periods]
+# analysis kind -> the chart of :data:`app.charts.CHARTS` that draws it
+CHART_OF_KIND = {
+    "simulate": "time_series",
+    "amplitude_frequency": "amplitude_frequency",
+    "energy_vs_preload": "energy_vs_preload",
+    "energy_vs_load": "energy_vs_load",
+}
 
 
 @lru_cache(maxsize=len(PAPER_FIGURES))
@@ -51,3 +59,11 @@ def paper_figure(name: str) -> dict:
     study = bds_model.energy_vs_preload if kind == "energy_vs_preload" else bds_model.energy_vs_load
     values = PRELOADS if kind == "energy_vs_preload" else LOAD_TORQUES
     return {"kind": kind, "result": plain(study(scenario, values, fidelity=PAPER_FIDELITY))}
+
+
+def paper_chart(name: str) -> dict:
+    """The Plotly figure of preset ``name``, titled with the paper figure it regenerates."""
+    payload = paper_figure(name)
+    kind, paper_ref, _ = PAPER_FIGURES[name]
+    fig = charts.figure(kind, payload, CHART_OF_KIND[kind])
+    return charts.retitled(fig, f"{fig['layout']['title']['text']} ({paper_ref})")

@@ -58,27 +58,31 @@
 
   const PLOT_CONFIG = { responsive: true, displaylogo: false, modeBarButtonsToRemove: ["select2d", "lasso2d"] };
 
-  /** Draw {data, layout} into el; an empty or failing figure shows a readable message. */
-  async function plot(el, build) {
+  /** Draw a server-built figure {data, layout} into el; a figure without data shows the reason
+      its layout.meta.empty gives, a failing one the error, never a blank chart. */
+  async function plot(el, figure) {
     if (!el) return;
-    let figure;
-    try {
-      figure = typeof build === "function" ? build() : build;
-    } catch (err) {
-      chartMessage(el, `This chart could not be drawn: ${err.message}`);
-      return;
-    }
     if (!figure || !figure.data || figure.data.length === 0) {
-      chartMessage(el, (figure && figure.empty) || "No data for this chart in the result.", "muted");
+      const reason = figure && figure.layout && figure.layout.meta && figure.layout.meta.empty;
+      chartMessage(el, reason || "No data for this chart in the result.", "muted");
       return;
     }
     try {
       el.replaceChildren();
-      const layout = { autosize: true, font: { family: "system-ui, sans-serif", size: 12 }, ...figure.layout };
-      await Plotly.newPlot(el, figure.data, layout, PLOT_CONFIG);
+      await Plotly.newPlot(el, figure.data, figure.layout, PLOT_CONFIG);
       el.dataset.state = "drawn";
     } catch (err) {
       chartMessage(el, `This chart could not be drawn: ${err.message}`);
+    }
+  }
+
+  /** Fetch figure JSON from a chart endpoint (see api()) and draw it; errors show in the chart. */
+  async function drawChart(el, path) {
+    if (!el) return;
+    try {
+      await plot(el, await api(path));
+    } catch (err) {
+      chartMessage(el, `Could not load this chart: ${problemText(err)}`);
     }
   }
 
@@ -119,5 +123,5 @@
     return [err.message, ...errors].join("; ");
   }
 
-  window.BDS = { API, ApiError, api, fmt, showMessage, chartMessage, plot, watchJob, problemText };
+  window.BDS = { API, ApiError, api, fmt, showMessage, chartMessage, plot, drawChart, watchJob, problemText };
 })();

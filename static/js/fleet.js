@@ -40,16 +40,18 @@
     drawSavings();
   }
 
-  function drawSavings() {
-    const shown = visible().filter((r) => r.dataset.saving !== "");
-    const currency = shown.length ? shown[0].dataset.currency : "";
-    BDS.plot($("saving-chart"), {
-      data: shown.length ? [{ type: "bar", name: "yearly saving", x: shown.map((r) => r.dataset.name),
-        y: shown.map((r) => Number(r.dataset.saving)), marker: { color: "#1a8f4c" },
-        hovertemplate: `%{x}: %{y:,.2f} ${currency}/yr<extra></extra>` }] : [],
-      layout: { yaxis: { title: { text: `yearly saving [${currency}/yr]` } }, margin: { t: 20, b: 90, l: 70, r: 20 } },
-      empty: "No well has a recommendation yet: run a batch to get the savings.",
-    });
+  let drawn = 0; // only the latest request draws (filtering fires one per keystroke)
+
+  /** The saving chart of the shown wells in table order, built by the server. */
+  async function drawSavings() {
+    const request = ++drawn;
+    const ids = visible().map((r) => r.dataset.wellId).join(",");
+    try {
+      const figure = await BDS.api(`/fleet/savings.json?wells=${ids}`);
+      if (request === drawn) await BDS.plot($("saving-chart"), figure);
+    } catch (err) {
+      if (request === drawn) BDS.chartMessage($("saving-chart"), `Could not load the saving chart: ${BDS.problemText(err)}`);
+    }
   }
 
   function showRowStatus(batch) {

@@ -5,7 +5,15 @@
   const root = document.getElementById("well");
   const wellId = root.dataset.wellId;
   const $ = (id) => document.getElementById(id);
-  const F = BDS.figures;
+  // Chart slot -> chart endpoint (with options) of app/charts.py.
+  const CHART_SLOTS = [
+    ["chart-af-driving", "amplitude_frequency", "?measure=A_theta1"],
+    ["chart-af-driven", "amplitude_frequency", "?measure=A_theta2"],
+    ["chart-energy-preload", "energy_vs_preload", ""],
+    ["chart-energy-load", "energy_vs_load", ""],
+    ["chart-stiffness", "stiffness_amplitude", ""],
+    ["chart-time-series", "time_series", "?span=last_cycle"],
+  ];
 
   // Coarse grids for a first look (about 20 s on one core); "standard" uses the service defaults.
   const RESOLUTIONS = {
@@ -70,8 +78,16 @@
       : "";
   }
 
+  /** The preload grid as table rows: F0, a, loss, slip utilisation, feasible and why not. */
+  function preloadRows(rec) {
+    return ((rec && rec.points) || []).map((p) => [
+      BDS.fmt(p.point.F0, 0), BDS.fmt(p.point.a, 1, 1000), BDS.fmt(p.point.loss_percent, 2),
+      BDS.fmt(p.point.slip_utilisation, 2), p.feasible ? "yes" : "no", (p.rejected_because || []).join("; "),
+    ]);
+  }
+
   function renderTable(rec) {
-    const rows = F.preloadRows(rec);
+    const rows = preloadRows(rec);
     const holder = $("preload-table");
     holder.replaceChildren();
     if (!rows.length) return;
@@ -88,28 +104,24 @@
     const result = await BDS.api(`jobs/${jobId}/result`);
     const payload = result.payload;
     const rec = (section(payload, "recommend") || {}).result || null;
-    const af = (section(payload, "amplitude_frequency") || {}).result || null;
-    const evp = (section(payload, "energy_vs_preload") || {}).result || null;
-    const evl = (section(payload, "energy_vs_load") || {}).result || null;
-    const sim = section(payload, "simulate");
     $("results").hidden = false;
     $("results").dataset.job = jobId;
     $("report-source").textContent = `Showing the ${result.kind.replace("_", " ")} of ${new Date(result.created_at).toLocaleString()} (job ${jobId}).`;
     renderCard(rec, result.inputs || {});
     renderTable(rec);
-    const energy = sim && sim.energy;
-    const period = energy && energy.periods ? (energy.t_end - energy.t_start) / energy.periods : null;
-    await BDS.plot($("chart-af-driving"), () => F.amplitudeFrequency(af, "A_theta1", "Driving (motor) pulley"));
-    await BDS.plot($("chart-af-driven"), () => F.amplitudeFrequency(af, "A_theta2", "Driven (gearbox) pulley"));
-    await BDS.plot($("chart-energy-preload"), () => F.energyPreload(rec, evp));
-    await BDS.plot($("chart-energy-load"), () => F.energyLoad(evl));
-    await BDS.plot($("chart-stiffness"), () => {
-      const fig = F.amplitudeFrequency(af, "A_K1", "Equivalent stiffness amplitude");
-      return fig;
-    });
-    await BDS.plot($("chart-time-series"), () => F.timeSeries(sim, period));
+    await drawCharts(jobId);
     const warnings = $("report-warnings");
     warnings.replaceChildren(...(result.warnings || []).map((w) => Object.assign(document.createElement("p"), { className: "warning", textContent: w })));
+  }
+
+  /** Every chart slot from its endpoint; a chart the result cannot feed says why. */
+  async function drawCharts(jobId) {
+    const listing = await BDS.api(`jobs/${jobId}/charts`);
+    const available = new Set(listing.charts.map((c) => c.name));
+    const reasons = Object.fromEntries((listing.missing || []).map((m) => [m.name, m.reason]));
+    await Promise.all(CHART_SLOTS.map(([id, chart, query]) => (available.has(chart)
+      ? BDS.drawChart($(id), `jobs/${jobId}/charts/${chart}${query}`)
+      : BDS.chartMessage($(id), reasons[chart] || "No data for this chart in the result.", "muted"))));
   }
 
   function showProgress(job) {

@@ -1,8 +1,13 @@
-"""Chart endpoints: Plotly figure JSON for a finished job's result."""
+"""Chart endpoints: Plotly figure JSON (``{data, layout}``) of a finished job's result.
+
+The figures are those of :mod:`app.charts`; the browser fetches them and only draws.
+"""
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from typing import Annotated, Literal
+
+from fastapi import APIRouter, Query
 
 from app import charts
 from app.api.deps import SessionDep
@@ -11,20 +16,40 @@ from app.problems import Problem
 
 router = APIRouter(prefix="/jobs/{job_id}/charts", tags=["charts"])
 
+Measure = Literal["A_theta1", "A_theta2", "A_delta", "A_K1"]
+Span = Literal["all", "last_cycle"]
 
-@router.get("", summary="Charts available for this job's result")
+
+@router.get("", summary="Charts available for this job's result (and why others are not)")
 def list_charts(job_id: str, session: SessionDep) -> dict:
     result = get_result(session, get_job(session, job_id))
     names = charts.available(result.kind, result.payload)
-    return {"charts": [{"name": n, "href": f"/api/v1/jobs/{job_id}/charts/{n}"} for n in names]}
+    missing = charts.missing(result.kind, result.payload)
+    return {
+        "charts": [{"name": n, "href": f"/api/v1/jobs/{job_id}/charts/{n}"} for n in names],
+        "missing": [{"name": n, "reason": reason} for n, reason in missing.items()],
+    }
 
 
 @router.get("/{chart}", summary="One chart as Plotly figure JSON ({data, layout})")
-def read_chart(job_id: str, chart: str, session: SessionDep) -> dict:
+def read_chart(
+    job_id: str,
+    chart: str,
+    session: SessionDep,
+    measure: Annotated[
+        Measure | None, Query(description="amplitude_frequency: the amplitude drawn")
+    ] = None,
+    span: Annotated[
+        Span | None, Query(description="time_series: the whole run or the last load cycle")
+    ] = None,
+) -> dict:
     if chart not in charts.CHARTS:
         raise Problem(404, f"unknown chart {chart!r}; known: {sorted(charts.CHARTS)}")
+    options = {k: v for k, v in (("measure", measure), ("span", span)) if v is not None}
     result = get_result(session, get_job(session, job_id))
     try:
-        return charts.figure(result.kind, result.payload, chart)
+        return charts.figure(result.kind, result.payload, chart, **options)
+    except charts.ChartOptionError as exc:
+        raise Problem(422, str(exc)) from None
     except KeyError:
         raise Problem(404, f"a {result.kind} result has no data for chart {chart!r}") from None
