@@ -450,7 +450,7 @@ def fleet_savings(names: Sequence[str], savings: Sequence[float], currency: str)
         "marker": {"color": COLORS["recommended"]},
         "hovertemplate": f"%{{x}}: %{{y:,.2f}} {currency}/yr<extra></extra>",
     }  # fmt: skip
-    fig_layout = layout("", "well", axis_title("yearly saving", f"{currency}/yr"))
+    fig_layout = layout("", "", axis_title("yearly saving", f"{currency}/yr"))
     fig_layout["margin"] = {"t": 20, "b": 90, "l": 70, "r": 20}
     fig_layout["showlegend"] = False
     return {"data": [bars], "layout": fig_layout}

@@ -1,0 +1,297 @@
+"""Every figure of app.charts on real payloads: plotly-valid, named traces, axis titles in units.
+
+Payloads come from the job tasks (a full report on the first example well with the synthetic
+Eq. 22 load and coarse grids, about 2 s) and the paper page's sec323 sweep, which has jumps and
+hysteresis bands on its coarse grid.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+
+import plotly.graph_objects as go
+import pytest
+from conftest import well_body
+
+from app import charts, paper_views
+from app.jobs import tasks
+from app.schemas import example_wells
+from bds_model.figures import run_figure
+
+SYNTHETIC_LOAD = {"kind": "synthetic", "M0": -1000.0, "M1": 1000.0, "M2": 4200.0, "omega_f": 1.0}
+SMALL_REPORT = {
+    "simulate": {"periods": 1, "n_out": 400},
+    "recommend": {"n_preloads": 6},
+    "amplitude_frequency": {"n_frequencies": 4, "f_min": 5.0, "f_max": 15.0},
+    "energy_vs_load": {"n_loads": 3},
+}
+UNIT = re.compile(r"\[[^\]]+\]$")  # every axis title ends in "[unit]"
+SWEEP_NAMES = {"up sweep", "down sweep"}
+# (chart, options) -> trace names it must show (the browser tests check the same legends)
+EXPECTED = {
+    ("time_series", ()): {"ω1 motor pulley", "ω2 gearbox pulley", "F1 tight side",
+                          "F2 slack side", "α slip angle", "M_ed motor",
+                          "M_bf at the driven pulley"},
+    ("time_series", (("span", "last_cycle"),)): {"ω1 motor pulley", "α slip angle"},
+    ("amplitude_frequency", ()): SWEEP_NAMES,
+    ("amplitude_frequency", (("measure", "A_theta2"),)): SWEEP_NAMES,
+    ("amplitude_frequency", (("measure", "A_delta"),)): SWEEP_NAMES,
+    ("stiffness_amplitude", ()): SWEEP_NAMES,
+    ("energy_vs_preload", ()): {"loss", charts.ETA_EC, "slip threshold", "current setting",
+                                "recommended"},
+    ("energy_vs_load", ()): {"loss", charts.ETA_EC},
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def report() -> dict:
+    config = {**example_wells()[0].model_dump(mode="json"), "load": SYNTHETIC_LOAD}
+    return tasks.full_report(config, SMALL_REPORT, lambda fraction, message="": None)
+
+
+@pytest.fixture(scope="module")
+def sweep() -> dict:
+    return paper_views.paper_figure("sec323")
+
+
+def named_traces(figure: dict) -> list[dict]:
+    return [t for t in figure["data"] if t.get("showlegend", True) and t.get("name")]
+
+
+def axis_titles(figure: dict) -> dict[str, str]:
+    layout = figure["layout"]
+    return {k: v["title"]["text"] for k, v in layout.items() if re.fullmatch(r"[xy]axis\d*", k)}
+
+
+def assert_well_formed(figure: dict) -> None:
+    go.Figure(figure)  # plotly validates every trace and layout property
+    titles = axis_titles(figure)
+    assert titles, "no axis titles"
+    for axis, text in titles.items():
+        assert text == "" or UNIT.search(text), f"{axis} title without a unit: {text!r}"
+    for t in figure["data"]:
+        assert len(t["x"]) == len(t["y"]), t["name"]
+
+
+@pytest.mark.parametrize(("chart", "options"), list(EXPECTED))
+def test_every_chart_of_a_report_is_valid_named_and_in_units(report, chart, options):
+    assert chart in charts.available("full_report", report)
+    figure = charts.figure("full_report", report, chart, **dict(options))
+    assert_well_formed(figure)
+    assert EXPECTED[chart, options] <= {t["name"] for t in named_traces(figure)}
+    # Only the time series' upper panels leave the x title to the shared bottom axis.
+    assert axis_titles(figure)["xaxis"] != ""
+
+
+def test_time_series_last_cycle_is_one_load_period_of_the_run(report):
+    sim = report["sections"]["simulate"]
+    period = charts.load_period(sim)
+    t = sim["series"]["t"]
+    step = t[1] - t[0]  # [s] output sample spacing
+    whole = charts.time_series(sim)
+    cycle = charts.time_series(sim, span="last_cycle")
+    assert whole["data"][0]["x"] == t
+    x = cycle["data"][0]["x"]
+    assert x[0] == 0.0
+    assert period - step <= x[-1] <= period  # the window starts at the first sample in it
+    # the window is the tail of the run, shifted to start at zero
+    assert cycle["data"][0]["y"] == sim["series"]["omega1"][-len(x) :]
+    first = len(t) - len(x)
+    assert t[first - 1] < t[-1] - period <= t[first]  # the first sample inside the last period
+    y_titles = {v for k, v in axis_titles(cycle).items() if k.startswith("y")}
+    assert y_titles == {"speed [rad/s]", "tension [N]", "slip angle [rad]", "torque [N·m]"}
+
+
+def test_preload_chart_marks_the_recommendation_at_its_own_numbers(report):
+    rec = report["sections"]["recommend"]["result"]
+    figure = charts.figure("full_report", report, "energy_vs_preload")
+    traces = {t["name"]: t for t in named_traces(figure)}
+    assert traces["current setting"]["x"] == [rec["current_preload"]]
+    assert traces["current setting"]["y"] == [rec["current_loss_percent"]]
+    assert traces["recommended"]["x"] == [rec["preload"]]
+    assert traces["recommended"]["y"] == [rec["loss_percent"]]
+    assert set(traces["slip threshold"]["x"]) == {rec["slip_threshold_preload"]}
+    feasible = [p["point"]["F0"] for p in rec["points"] if p["feasible"]]
+    shapes = {s["name"]: s for s in figure["layout"]["shapes"]}
+    assert (shapes["feasible band"]["x0"], shapes["feasible band"]["x1"]) == (
+        min(feasible),
+        max(feasible),
+    )
+    assert [shapes["near-optimal band"]["x0"], shapes["near-optimal band"]["x1"]] == rec[
+        "band_preload"
+    ]
+    # Grey markers for the rejected preloads, the loss curve's colour for the feasible ones.
+    colors = traces["loss"]["marker"]["color"]
+    assert colors.count(charts.COLORS["infeasible"]) == len(rec["points"]) - len(feasible)
+
+
+def test_preload_axes_are_round_log_ticks_with_the_centre_distance_on_top(report):
+    figure = charts.figure("full_report", report, "energy_vs_preload")
+    points, _ = charts.preload_points(report["sections"]["recommend"])
+    xaxis, top = figure["layout"]["xaxis"], figure["layout"]["xaxis2"]
+    assert xaxis["type"] == "log" and top["matches"] == "x"
+    ticks = xaxis["tickvals"]
+    for f in ticks:  # two significant digits, inside the simulated range (rounding aside)
+        assert float(f"{f:.2g}") == pytest.approx(f, rel=1e-12)
+        assert 0.95 * points[0]["F0"] <= f <= 1.05 * points[-1]["F0"]
+    assert top["tickvals"] == ticks
+    assert top["title"]["text"] == "centre distance a [mm]"
+    # The top labels are a(F0) between the simulated points, in mm to 0.1 mm.
+    expected = [f"{charts.interpolate(points, 'F0', 'a', f) * 1e3:,.1f}" for f in ticks]
+    assert top["ticktext"] == expected
+    distances = [float(text.replace(",", "")) for text in top["ticktext"]]
+    assert distances == sorted(distances)  # more preload needs a longer centre distance
+
+
+def test_a_preload_section_draws_the_same_curve_as_its_recommendation(report):
+    from_rec = charts.energy_vs_preload(report["sections"]["recommend"])
+    from_section = charts.energy_vs_preload(report["sections"]["energy_vs_preload"])
+    assert from_section["data"][0]["x"] == from_rec["data"][0]["x"]
+    assert from_section["data"][0]["y"] == from_rec["data"][0]["y"]
+    rec = report["sections"]["recommend"]["result"]
+    marked = next(t for t in from_section["data"] if t["name"] == "recommended")
+    assert marked["x"] == [rec["preload"]]
+    # the recommended preload is a grid point, so interpolating the loss there is exact
+    assert marked["y"][0] == pytest.approx(rec["loss_percent"], rel=1e-12)
+
+
+def test_sweep_chart_marks_jumps_and_hysteresis_of_the_paper_sweep(sweep):
+    result = sweep["result"]
+    figure = charts.amplitude_frequency(sweep, "A_theta1")
+    assert_well_formed(figure)
+    assert figure["layout"]["xaxis"]["title"]["text"] == "load frequency ω_f [rad/s]"
+    jumps = [(d, j) for d, c in result["curves"].items() for j in c["jumps"]["A_theta1"]]
+    assert jumps, "the coarse sec323 sweep has a jump (its grid skips the transition)"
+    for direction, jump in jumps:
+        segment = next(t for t in figure["data"] if t["name"] == f"jump ({direction} sweep)")
+        assert segment["x"][:3] == [jump["frequency_from"], jump["frequency_to"], None]
+        assert segment["y"][:3] == [jump["amplitude_from"], jump["amplitude_to"], None]
+        # a jump lands on the curve it belongs to
+        curve = result["curves"][direction]["values"]["A_theta1"]
+        landing = result["frequencies"].index(jump["frequency_to"])
+        assert curve[landing] == pytest.approx(jump["amplitude_to"], rel=1e-12)
+    bands = result["hysteresis"]["A_theta1"]
+    shapes = figure["layout"]["shapes"]
+    assert [(s["x0"], s["x1"]) for s in shapes] == [
+        (b["frequency_low"], b["frequency_high"]) for b in bands
+    ]
+    assert figure["layout"]["annotations"][0]["text"] == f"{len(bands)} hysteresis band(s)"
+    styles = {t["name"]: t["line"]["dash"] for t in figure["data"] if "sweep" in t["name"]}
+    assert styles["up sweep"] != styles["down sweep"]  # distinct styles up and down
+
+
+def test_stable_and_unstable_parts_split_the_sweep_where_computed(sweep):
+    up = sweep["result"]["curves"]["up"]
+    stable = [i % 3 != 0 for i in range(len(up["values"]["A_theta1"]))]
+    with_stability = {**sweep["result"], "curves": {"up": {**up, "stable": stable}}}
+    figure = charts.amplitude_frequency({"result": with_stability}, "A_theta1")
+    go.Figure(figure)
+    traces = {t["name"]: t["y"] for t in figure["data"]}
+    values = up["values"]["A_theta1"]
+    assert traces["up sweep (stable)"] == [
+        v if s else None for v, s in zip(values, stable, strict=True)
+    ]
+    assert traces["up sweep (unstable)"] == [
+        None if s else v for v, s in zip(values, stable, strict=True)
+    ]
+
+
+def test_missing_data_gives_a_reason_instead_of_a_blank_chart(report):
+    simulate = report["sections"]["simulate"]
+    assert charts.available("simulate", simulate) == ["time_series"]
+    reasons = charts.missing("simulate", simulate)
+    assert reasons["amplitude_frequency"] == charts.NO_SWEEP
+    with pytest.raises(KeyError):
+        charts.figure("simulate", simulate, "energy_vs_load")
+    with pytest.raises(charts.ChartOptionError, match="takes no 'measure'"):
+        charts.figure("simulate", simulate, "time_series", measure="A_theta1")
+    with pytest.raises(charts.ChartOptionError, match=r"span = 'week' is not one of"):
+        charts.figure("simulate", simulate, "time_series", span="week")
+    empty = charts.energy_vs_load({"result": {"points": []}})
+    go.Figure(empty)
+    assert empty["data"] == [] and empty["layout"]["meta"]["empty"] == charts.NO_LOAD_SWEEP
+
+
+def test_compare_and_fleet_figures(report):
+    rec = report["sections"]["recommend"]["result"]
+    figure = charts.compare_preload([("A v1", rec), ("A v2", rec), ("none", None)])
+    assert_well_formed(figure)
+    names = [t["name"] for t in figure["data"]]
+    assert names == ["A v1", "A v2", "A v1: recommended", "A v2: recommended"]
+    assert figure["layout"]["xaxis"]["type"] == "log"
+    assert charts.compare_preload([("none", None)])["layout"]["meta"]["empty"]
+    bars = charts.fleet_savings(["W-1", "W-2"], [120.5, 80.0], "USD")
+    assert_well_formed(bars)
+    assert bars["layout"]["yaxis"]["title"]["text"] == "yearly saving [USD/yr]"
+    assert bars["data"][0]["y"] == [120.5, 80.0]
+    assert (
+        "No well has a recommendation"
+        in charts.fleet_savings([], [], "")["layout"]["meta"]["empty"]
+    )
+
+
+def test_log_ticks_and_interpolation():
+    # 500 * 12**(i/5) = 500, 822, 1351, 2220, 3651, 6000, rounded to two significant digits
+    assert charts.log_ticks(500.0, 6000.0, 6) == [500, 820, 1400, 2200, 3700, 6000]
+    points = [{"F0": 100.0, "a": 1.0}, {"F0": 300.0, "a": 2.0}]
+    assert charts.interpolate(points, "F0", "a", 200.0) == 1.5
+    assert charts.interpolate(points, "F0", "a", 50.0) == 0.75  # extended below the first point
+    assert charts.interpolate(points, "F0", "a", 400.0) == 2.0  # held above the last
+
+
+def test_cli_panels_share_the_builders():
+    data = run_figure("fig19", quick=True)
+    panel = data["panels"][0]
+    figure = charts.panel_figure(panel, data["title"])
+    assert_well_formed(figure)
+    assert [t["name"] for t in figure["data"]] == [s["label"] for s in panel["series"]]
+    assert figure["layout"]["yaxis"]["title"]["text"] == "energy consumption [%]"
+
+
+def test_paper_figures_are_titled_with_the_paper_figure():
+    figure = paper_views.paper_chart("sec42")
+    assert_well_formed(figure)
+    assert figure["layout"]["title"]["text"].endswith("(Fig. 19)")
+    assert {"loss", charts.ETA_EC} <= {t["name"] for t in figure["data"]}
+
+
+# ---- over HTTP -------------------------------------------------------------------------------
+def _finished(client, job_url: str, timeout: float = 60.0) -> dict:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        job = client.get(job_url).json()
+        if job["status"] in ("succeeded", "failed", "cancelled"):
+            assert job["status"] == "succeeded", job["error"]
+            return job
+        time.sleep(0.05)
+    raise AssertionError(f"{job_url} still {job['status']}")
+
+
+def test_chart_endpoints_take_options_and_pages_serve_figures(client):
+    well = client.post("/api/v1/wells", json=well_body("charts")).json()
+    analyses = f"/api/v1/wells/{well['id']}/analyses"
+    body = {"kind": "recommend", "options": {"n_preloads": 5}}
+    job = _finished(client, client.post(analyses, json=body).headers["location"])
+    charts_url = f"/api/v1/jobs/{job['id']}/charts"
+    listing = client.get(charts_url).json()
+    assert [c["name"] for c in listing["charts"]] == ["energy_vs_preload"]
+    reasons = {m["name"]: m["reason"] for m in listing["missing"]}
+    assert reasons["time_series"] == charts.NO_SIMULATION
+    figure = client.get(f"{charts_url}/energy_vs_preload").json()
+    assert_well_formed(figure)
+    assert "recommended" in {t["name"] for t in figure["data"]}
+    wrong = client.get(f"{charts_url}/energy_vs_preload?measure=A_theta1")
+    assert wrong.status_code == 422 and "takes no 'measure'" in wrong.json()["detail"]
+    assert client.get(f"{charts_url}/time_series?span=week").status_code == 422
+
+    compared = client.get(f"/compare/figure.json?jobs={job['id']},{job['id']}").json()
+    assert_well_formed(compared)
+    labels = [t["name"] for t in compared["data"] if "recommended" not in t["name"]]
+    assert len(labels) == 2 and labels[0] != labels[1]  # the same job twice: labels kept apart
+    assert labels[0].startswith("charts v1 (")
+    savings = client.get(f"/fleet/savings.json?wells={well['id']}").json()
+    rec = client.get(f"/api/v1/jobs/{job['id']}/result").json()["payload"]["result"]
+    assert savings["data"][0]["x"] == ["charts"]
+    assert savings["data"][0]["y"] == [rec["yearly_money_saving"]]
+    assert client.get("/paper/nope/figure.json").status_code == 404
