@@ -286,6 +286,13 @@ def interpolate(points: list[dict], x_key: str, y_key: str, x: float) -> float:
     return points[-1][y_key]
 
 
+def log_axis(axis: dict, low: float, high: float) -> list[float]:
+    """Make ``axis`` logarithmic with six round ticks between ``low`` and ``high``; the ticks."""
+    ticks = log_ticks(low, high, 6)
+    axis.update(type="log", tickmode="array", tickvals=ticks, ticktext=[f"{f:,.0f}" for f in ticks])
+    return ticks
+
+
 def _loss_trace(points: list[dict]) -> dict:
     colors = [COLORS["up"] if p["feasible"] else COLORS["infeasible"] for p in points]
     text = [
@@ -354,9 +361,7 @@ def _preload_shapes(points: list[dict], near_optimal: Sequence[float] | None) ->
 
 def _log_preload_axes(fig_layout: dict, points: list[dict]) -> None:
     """A log F0 axis with round ticks and, on top, the same ticks as centre distance [mm]."""
-    ticks = log_ticks(points[0]["F0"], points[-1]["F0"], 6)
-    fig_layout["xaxis"].update(type="log", tickmode="array", tickvals=ticks,
-                               ticktext=[f"{f:,.0f}" for f in ticks])  # fmt: skip
+    ticks = log_axis(fig_layout["xaxis"], points[0]["F0"], points[-1]["F0"])
     if any(p.get("a") is None for p in points):
         return
     distances = [interpolate(points, "F0", "a", f) * 1e3 for f in ticks]
@@ -437,7 +442,8 @@ def compare_preload(entries: Sequence[tuple[str, dict | None]]) -> dict:
     if not data:
         return empty_figure(title, "None of the compared analyses has a preload sweep.")
     fig_layout = layout(title, PRELOAD_AXIS, LOSS_AXIS)
-    fig_layout["xaxis"]["type"] = "log"
+    preloads = [f for t in data for f in t["x"]]
+    log_axis(fig_layout["xaxis"], min(preloads), max(preloads))
     return {"data": data + marks, "layout": fig_layout}
 
 

@@ -220,6 +220,10 @@ def test_compare_and_fleet_figures(report):
     names = [t["name"] for t in figure["data"]]
     assert names == ["A v1", "A v2", "A v1: recommended", "A v2: recommended"]
     assert figure["layout"]["xaxis"]["type"] == "log"
+    preloads = [p["point"]["F0"] for p in rec["points"]]
+    assert figure["layout"]["xaxis"]["tickvals"] == charts.log_ticks(
+        min(preloads), max(preloads), 6
+    )
     assert charts.compare_preload([("none", None)])["layout"]["meta"]["empty"]
     bars = charts.fleet_savings(["W-1", "W-2"], [120.5, 80.0], "USD")
     assert_well_formed(bars)
