@@ -137,12 +137,14 @@ def test_full_report_shows_progress_then_charts_and_the_apis_numbers(
     expected_traces = {
         "#chart-af-driving": {"up sweep", "down sweep"},
         "#chart-af-driven": {"up sweep", "down sweep"},
-        "#chart-energy-preload": {"loss", "feasible band", "slip threshold", "current setting",
+        "#chart-energy-preload": {"loss", "η_ec (paper Eq. 21)", "feasible band",
+                                  "near-optimal band", "slip threshold", "current setting",
                                   "recommended"},
         "#chart-energy-load": {"loss", "η_ec (paper Eq. 21)"},
         "#chart-stiffness": {"up sweep", "down sweep"},
         "#chart-time-series": {"ω1 motor pulley", "ω2 gearbox pulley", "F1 tight side",
-                               "F2 slack side", "α slip angle"},
+                               "F2 slack side", "α slip angle", "M_ed motor",
+                               "M_bf at the driven pulley"},
     }  # fmt: skip
     for selector, names in expected_traces.items():
         expect_drawn(ui, selector)
