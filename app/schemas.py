@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import functools
 from datetime import datetime
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -26,6 +26,10 @@ AnalysisKind = Literal[
 ANALYSIS_KINDS: tuple[str, ...] = AnalysisKind.__args__
 Fidelity = Literal["paper", "extended"]
 SortKey = Literal["id", "name", "loss", "-loss", "saving", "-saving"]
+# Row ids are signed 64-bit integers (SQLite INTEGER, PostgreSQL bigint): larger ones cannot
+# exist, and the database driver would overflow on them.
+MAX_ROW_ID = 2**63 - 1
+RowId = Annotated[int, Field(ge=1, le=MAX_ROW_ID)]
 
 
 @functools.lru_cache(maxsize=1024)
@@ -212,7 +216,7 @@ class BatchCreate(BaseModel):
     """Evaluate stored wells (``well_ids``) or inline ``wells``; one child job per well."""
 
     model_config = ConfigDict(extra="forbid")
-    well_ids: list[int] | None = Field(None, min_length=1)
+    well_ids: list[RowId] | None = Field(None, min_length=1)
     wells: list[WellCreate] | None = Field(None, min_length=1)
     analyses: list[AnalysisKind] = Field(default_factory=lambda: ["full_report"], min_length=1)
     options: dict[str, dict[str, Any]] = Field(

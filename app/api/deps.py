@@ -7,7 +7,7 @@ import json
 from collections.abc import Callable
 from typing import Annotated
 
-from fastapi import Depends, Header, Request
+from fastapi import Depends, Header, Path, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.responses import JSONResponse
 from fastapi.security import HTTPBearer
@@ -18,8 +18,10 @@ from app.config import Settings
 from app.db import get_session
 from app.models import IdempotencyRecord
 from app.problems import Problem
+from app.schemas import MAX_ROW_ID
 
 SessionDep = Annotated[Session, Depends(get_session)]
+WellIdPath = Annotated[int, Path(ge=1, le=MAX_ROW_ID, description="Well id")]
 
 
 def get_settings(request: Request) -> Settings:

@@ -161,3 +161,13 @@ def test_card_and_name_length_limits(limited):
     assert errors[("body", "load", "card", "position")]["type"] == "too_long"
     long_name = limited.post(WELLS, json=well_body("n" * 201))
     assert _errors(long_name)[("body", "name")]["type"] == "string_too_long"
+
+
+def test_ids_beyond_64_bits_are_422_not_a_driver_overflow(limited):
+    # Found by the schemathesis run: SQLite cannot bind them (OverflowError -> 500 before).
+    huge = 2**63
+    assert _errors(limited.get(f"{WELLS}/{huge}"))[("path", "well_id")]["type"] == "less_than_equal"
+    assert limited.get(f"{WELLS}/{huge - 1}").status_code == 404
+    batch = limited.post(BATCHES, json={"well_ids": [huge], "analyses": ["simulate"]})
+    assert ("body", "well_ids", 0) in _errors(batch)
+    assert limited.get(JOBS, params={"well_id": huge}).status_code == 422

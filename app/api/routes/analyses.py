@@ -5,7 +5,14 @@ from __future__ import annotations
 from fastapi import APIRouter, Request
 from pydantic import ValidationError
 
-from app.api.deps import IdempotencyKey, SessionDep, SettingsDep, body_hash, idempotent
+from app.api.deps import (
+    IdempotencyKey,
+    SessionDep,
+    SettingsDep,
+    WellIdPath,
+    body_hash,
+    idempotent,
+)
 from app.api.routes.jobs import job_public
 from app.api.routes.wells import get_well
 from app.config import Settings
@@ -77,7 +84,7 @@ def _limit_errors(kind: str, model, settings: Settings, loc: tuple) -> list[dict
     summary="Queue an analysis of a well (202 + Location of the job)",
 )
 def create_analysis(
-    well_id: int,
+    well_id: WellIdPath,
     body: AnalysisRequest,
     request: Request,
     session: SessionDep,

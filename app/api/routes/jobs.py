@@ -17,7 +17,7 @@ from app.api.paging import Order, decode_token, encode_token
 from app.jobs import queue
 from app.models import TERMINAL_STATES, Job, Result, WellSnapshot
 from app.problems import Problem
-from app.schemas import JobPage, JobPublic, ResultPublic
+from app.schemas import MAX_ROW_ID, JobPage, JobPublic, ResultPublic
 
 router = APIRouter(prefix="/jobs", tags=["jobs"])
 
@@ -42,7 +42,7 @@ def list_jobs(
     session: SessionDep,
     status: str | None = None,
     kind: str | None = None,
-    well_id: int | None = None,
+    well_id: Annotated[int | None, Query(ge=1, le=MAX_ROW_ID)] = None,
     parent_id: str | None = None,
     page_size: Annotated[int, Query(ge=1, le=500)] = 50,
     page_token: str | None = None,

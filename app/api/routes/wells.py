@@ -9,7 +9,14 @@ from fastapi.responses import PlainTextResponse
 from pydantic import ValidationError
 from sqlmodel import Session, String, cast, col, select
 
-from app.api.deps import IdempotencyKey, SessionDep, SettingsDep, body_hash, idempotent
+from app.api.deps import (
+    IdempotencyKey,
+    SessionDep,
+    SettingsDep,
+    WellIdPath,
+    body_hash,
+    idempotent,
+)
 from app.api.paging import Order, decode_token, encode_token
 from app.csv_io import CsvImportError, csv_to_wells, template_csv, wells_to_csv
 from app.models import Well, utcnow
@@ -166,7 +173,7 @@ async def import_csv(
 
 
 @router.get("/{well_id}", response_model=WellPublic, summary="One well")
-def read_well(well_id: int, session: SessionDep) -> dict:
+def read_well(well_id: WellIdPath, session: SessionDep) -> dict:
     return _public(get_well(session, well_id))
 
 
@@ -182,7 +189,7 @@ def _save(session: Session, well: Well, values: dict) -> dict:
 
 
 @router.put("/{well_id}", response_model=WellPublic, summary="Replace a well")
-def replace_well(well_id: int, body: WellCreate, session: SessionDep) -> dict:
+def replace_well(well_id: WellIdPath, body: WellCreate, session: SessionDep) -> dict:
     return _save(session, get_well(session, well_id), _stored(body))
 
 
@@ -192,7 +199,7 @@ def replace_well(well_id: int, body: WellCreate, session: SessionDep) -> dict:
     summary="Update part of a well (JSON merge patch of the configuration, RFC 7396)",
 )
 def patch_well(
-    well_id: int,
+    well_id: WellIdPath,
     session: SessionDep,
     patch: Annotated[dict[str, Any], Body(description="Partial WellConfig; null resets")],
 ) -> dict:
@@ -224,7 +231,7 @@ def _validated(config: dict) -> WellCreate:
 
 
 @router.delete("/{well_id}", status_code=204, summary="Delete a well (results keep snapshots)")
-def delete_well(well_id: int, session: SessionDep) -> Response:
+def delete_well(well_id: WellIdPath, session: SessionDep) -> Response:
     session.delete(get_well(session, well_id))
     session.commit()
     return Response(status_code=204)
