@@ -6,8 +6,9 @@ alongside the motion so the energy bookkeeping has the integrator's own accuracy
 E_motor ∫M_ed ω1, E_load ∫M_bf ω2, E_creep ∫P_s, E_slip, E_damp, E_brg, E_elastic ∫f(u) u̇,
 E_in ∫P_in (paper definition), I_eta ∫P_s/P_in dt, E_fric ∫(Q1f ω1 + Q2f ω2), E_in_ext [J or s].
 
-Parameters travel as one float64 vector ``p`` (indices below) plus Fourier coefficient arrays for
-the crank-angle load and the driven-side inertia, so the same compiled code serves every scenario.
+Parameters travel as one float64 vector ``p`` (indices below) plus node tables of the crank-angle
+load and of the driven-side inertia (value and slope over one period, cubic Hermite), so the same
+compiled code serves every scenario.
 """
 
 from __future__ import annotations
@@ -174,26 +175,28 @@ def slip_angle_lookup(abs_s, p, span, R1, R2, mu, phi1):
 
 
 @njit(cache=True, fastmath=FAST)
-def _series(x, mean, cos_c, sin_c):
-    """Fourier series value and derivative at x.
+def periodic_lookup(x, table):
+    """Value and slope at angle x of a 2π-periodic function tabulated at x_i = 2π i/N.
 
-    cos(kx), sin(kx) come from one sin/cos pair by the rotation recurrence (rounding grows
-    linearly with k: ~1e-15 at the 24 harmonics used for crank loads).
+    ``table`` (N + 1, 2) holds value and slope at the nodes; the cubic Hermite interpolant and
+    its exact derivative are returned, so a configuration-dependent inertia and its derivative
+    stay consistent and the energy balance closes.
     """
-    value = mean
-    slope = 0.0
-    if cos_c.size == 0:
-        return value, slope
-    c1 = math.cos(x)
-    s1 = math.sin(x)
-    ck = c1
-    sk = s1
-    for k in range(cos_c.size):
-        kk = k + 1.0
-        value += cos_c[k] * ck + sin_c[k] * sk
-        slope += kk * (sin_c[k] * ck - cos_c[k] * sk)
-        ck, sk = ck * c1 - sk * s1, sk * c1 + ck * s1
-    return value, slope
+    n = table.shape[0] - 1
+    h = 2.0 * math.pi / n
+    u = x / h
+    cell = math.floor(u)
+    t = u - cell
+    i = int(cell - n * math.floor(cell / n))
+    v0 = table[i, 0]
+    m0 = table[i, 1] * h
+    v1 = table[i + 1, 0]
+    m1 = table[i + 1, 1] * h
+    omt = 1.0 - t
+    value = (1.0 + 2.0 * t) * omt * omt * v0 + t * omt * omt * m0 + t * t * (3.0 - 2.0 * t) * v1
+    value -= t * t * omt * m1
+    d_dt = 6.0 * t * omt * (v1 - v0) + omt * (1.0 - 3.0 * t) * m0 + t * (3.0 * t - 2.0) * m1
+    return value, d_dt / h
 
 
 @njit(cache=True, fastmath=FAST)
@@ -206,7 +209,7 @@ def _sign(x):
 
 
 @njit(cache=True, fastmath=FAST)
-def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag):
+def rhs_kernel(t, y, p, load_table, j_table, alpha_guess, dy, diag):
     """Right-hand side dy/dt at (t, y); fills ``dy`` and the diagnostics ``diag``.
 
     Notes
@@ -286,14 +289,14 @@ def rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, alpha_guess, dy, diag)
             alpha_guess[3] = M_LT
     else:
         theta_c = y[I_THETA2] / p[P_I_BOX] + p[P_THETA_C0]
-        M_LT, _ = _series(theta_c, p[P_LOAD_MEAN], load_cos, load_sin)
+        M_LT, _ = periodic_lookup(theta_c, load_table)
     if M_LT > 0.0:
         M_bf = M_LT / (p[P_I_BOX] * p[P_ETA_BOX])
     else:
         M_bf = M_LT * p[P_ETA_BOX] / p[P_I_BOX]
 
     # driven-side inertia J_bs(θ2) and its derivative
-    J, dJdx = _series(p[P_J_KAPPA] * y[I_THETA2] + p[P_J_X0], p[P_J_MEAN], j_cos, j_sin)
+    J, dJdx = periodic_lookup(p[P_J_KAPPA] * y[I_THETA2] + p[P_J_X0], j_table)
     dJ = dJdx * p[P_J_KAPPA]
 
     # Eq. 13 friction terms (paper fidelity only)
@@ -370,7 +373,7 @@ def scratch_state():
 
 
 @njit(cache=True, fastmath=FAST)
-def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_cos, load_sin, j_cos, j_sin, out, diag_out):
+def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out):
     """Fixed-step classical RK4 from (t0, y0), recording every ``stride`` steps.
 
     Parameters
@@ -404,7 +407,7 @@ def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_cos, load_sin, j_cos, j_s
     clamp = p[P_GROSS_SLIP] > 0.0
     capped_steps = 0
     sliding_steps = 0
-    rhs_kernel(t0, y, p, load_cos, load_sin, j_cos, j_sin, guess, k1, diag)
+    rhs_kernel(t0, y, p, load_table, j_table, guess, k1, diag)
     out[0, :] = y
     diag_out[0, :] = diag
     row = 1
@@ -412,20 +415,20 @@ def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_cos, load_sin, j_cos, j_s
     for step in range(n_steps):
         t = t0 + step * dt
         t_next = t0 + (step + 1) * dt  # the next step's t exactly, so the load cache hits
-        rhs_kernel(t, y, p, load_cos, load_sin, j_cos, j_sin, guess, k1, diag)
+        rhs_kernel(t, y, p, load_table, j_table, guess, k1, diag)
         if diag[D_CAPPED] > 0.0:
             capped_steps += 1
         if diag[D_SLIDING] > 0.0:
             sliding_steps += 1
         for i in range(N_STATE):
             tmp[i] = y[i] + h2 * k1[i]
-        rhs_kernel(t + h2, tmp, p, load_cos, load_sin, j_cos, j_sin, guess, k2, scratch)
+        rhs_kernel(t + h2, tmp, p, load_table, j_table, guess, k2, scratch)
         for i in range(N_STATE):
             tmp[i] = y[i] + h2 * k2[i]
-        rhs_kernel(t + h2, tmp, p, load_cos, load_sin, j_cos, j_sin, guess, k3, scratch)
+        rhs_kernel(t + h2, tmp, p, load_table, j_table, guess, k3, scratch)
         for i in range(N_STATE):
             tmp[i] = y[i] + dt * k3[i]
-        rhs_kernel(t_next, tmp, p, load_cos, load_sin, j_cos, j_sin, guess, k4, scratch)
+        rhs_kernel(t_next, tmp, p, load_table, j_table, guess, k4, scratch)
         finite = True
         for i in range(N_STATE):
             y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
@@ -444,7 +447,7 @@ def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_cos, load_sin, j_cos, j_s
         elif armed and y[I_OMEGA2] <= 0.0:
             failed = True
         if (step + 1) % stride == 0 or step + 1 == n_steps or failed:
-            rhs_kernel(t_next, y, p, load_cos, load_sin, j_cos, j_sin, guess, tmp, scratch)
+            rhs_kernel(t_next, y, p, load_table, j_table, guess, tmp, scratch)
             out[row, :] = y
             diag_out[row, :] = scratch
             row += 1
@@ -467,8 +470,10 @@ def periodic_rhs(t, y, p):
     dy = np.empty(N_STATE)
     diag = np.empty(N_DIAG)
     guess = scratch_state()
-    empty = np.zeros(0)
-    rhs_kernel(t, full, p, empty, empty, empty, empty, guess, dy, diag)
+    no_load = np.zeros((0, 2))
+    constant_j = np.zeros((2, 2))
+    constant_j[:, 0] = p[P_J_MEAN]
+    rhs_kernel(t, full, p, no_load, constant_j, guess, dy, diag)
     out = np.empty(4)
     for i in range(4):
         out[i] = dy[i]

@@ -14,6 +14,7 @@ from . import dynamics as dyn
 from .belt import max_effective_tension, slip_angle_table, stretch_at_max_tension
 from .load import driven_pulley_torque, synthetic_crank_torque
 from .scenario import Scenario
+from .series import FourierSeries
 
 FIDELITIES = ("paper", "extended")
 INITIAL_STATES = ("operating_point", "zero")
@@ -29,6 +30,18 @@ def _check_choice(name, value, allowed):
 
 
 SLIP_TABLE_INTERVALS = 4096
+# Nodes per period of the crank-load and inertia tables: the cubic Hermite error of a 24-harmonic
+# series is ~(2π/N)⁴ 24⁴/384 ≈ 1e-8 of its amplitude, far inside the card's own accuracy.
+PERIODIC_TABLE_INTERVALS = 4096
+
+
+@functools.lru_cache(maxsize=64)
+def periodic_table(series: FourierSeries) -> np.ndarray:
+    """Node table (value, slope) of a 2π-periodic series for the kernel's cubic Hermite lookup."""
+    x = np.linspace(0.0, 2 * np.pi, PERIODIC_TABLE_INTERVALS + 1)
+    table = np.column_stack([series(x), series.derivative(x)])
+    table.setflags(write=False)
+    return table
 
 
 @functools.lru_cache(maxsize=64)
@@ -50,8 +63,9 @@ def parameter_vector(
     Returns
     -------
     p : ndarray (N_PARAM + table,)
-    load_cos, load_sin, j_cos, j_sin : ndarray
-        Fourier coefficients of the crank load M_LT(θc) [N·m] and of J_bs [kg·m²].
+    load_table, j_table : ndarray (N + 1, 2)
+        Value and slope at N + 1 nodes over one period of the crank load M_LT(θc) [N·m, N·m/rad]
+        (no rows for the synthetic load) and of J_bs [kg·m², kg·m²/rad].
     """
     _check_choice("fidelity", fidelity, FIDELITIES)
     s = scenario
@@ -82,21 +96,21 @@ def parameter_vector(
     p[dyn.P_THETA_C0] = s.theta_c0
     if s.crank_load is None:
         p[dyn.P_LOAD_KIND] = dyn.LOAD_SYNTHETIC
-        load_cos, load_sin = np.zeros(0), np.zeros(0)
+        load_table = np.zeros((0, 2))
     else:
         p[dyn.P_LOAD_KIND] = dyn.LOAD_CRANK
         p[dyn.P_LOAD_MEAN] = s.crank_load.torque.mean
-        load_cos, load_sin = s.crank_load.torque.arrays()
+        load_table = periodic_table(s.crank_load.torque)
     if s.crank_inertia is None:
         p[dyn.P_J_MEAN] = s.J_b0
         p[dyn.P_J_KAPPA] = s.k_J
         p[dyn.P_J_X0] = s.phi_J
-        j_cos, j_sin = np.zeros(1), np.array([s.J_b1])
+        j_table = periodic_table(FourierSeries(s.J_b0, (0.0,), (s.J_b1,)))
     else:
         p[dyn.P_J_MEAN] = s.crank_inertia.mean
         p[dyn.P_J_KAPPA] = 1.0 / s.i_box
         p[dyn.P_J_X0] = s.theta_c0
-        j_cos, j_sin = s.crank_inertia.arrays()
+        j_table = periodic_table(s.crank_inertia)
     p[dyn.P_FRICTION_TERMS] = 0.0 if extended else 1.0
     p[dyn.P_GROSS_SLIP] = 1.0 if extended else 0.0
     p[dyn.P_BEARINGS] = 1.0 if extended else 0.0
@@ -114,7 +128,7 @@ def parameter_vector(
         table = _cached_slip_table(s.F0, s.EA, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1)
         p[dyn.P_TABLE_N] = SLIP_TABLE_INTERVALS
         p = np.concatenate([p, table])
-    return p, load_cos, load_sin, j_cos, j_sin
+    return p, load_table, j_table
 
 
 def belt_mode_frequency(scenario: Scenario, alpha: float = 0.0) -> float:
@@ -463,7 +477,7 @@ def simulate(
     if not (math.isfinite(t_end) and t_end > 0):
         raise ValueError(f"t_end = {t_end!r} s is outside the allowed range (0, inf) s")
     dt = check_time_step(scenario, default_time_step(scenario) if dt is None else float(dt))
-    p, lc, ls, jc, js = parameter_vector(scenario, fidelity, load_phase0)
+    p, load_table, j_table = parameter_vector(scenario, fidelity, load_phase0)
     if state0 is None:
         y0 = initial_state(scenario, initial, fidelity)
     else:
@@ -480,7 +494,7 @@ def simulate(
         out = np.empty((rows, dyn.N_STATE))
         diag = np.empty((rows, dyn.N_DIAG))
         status, n_rows, capped, sliding, steps_done = dyn.rk4_integrate(
-            y0, 0.0, dt, n_steps, stride, p, lc, ls, jc, js, out, diag
+            y0, 0.0, dt, n_steps, stride, p, load_table, j_table, out, diag
         )
         t = np.arange(n_rows) * stride * dt
         if status != dyn.STATUS_NONFINITE:
@@ -506,10 +520,8 @@ def simulate(
         n_steps * dt,
         stride * dt,
         p,
-        lc,
-        ls,
-        jc,
-        js,
+        load_table,
+        j_table,
         rtol,
         atol,
         dt,
@@ -518,14 +530,14 @@ def simulate(
 
 
 def _simulate_ivp(
-    method, scenario, fidelity, y0, t_end, t_sample, p, lc, ls, jc, js, rtol, atol, dt, phase0
+    method, scenario, fidelity, y0, t_end, t_sample, p, load_table, j_table, rtol, atol, dt, phase0
 ):
     guess = dyn.scratch_state()
     dy = np.empty(dyn.N_STATE)
     diag = np.empty(dyn.N_DIAG)
 
     def rhs(t, y):
-        dyn.rhs_kernel(t, y, p, lc, ls, jc, js, guess, dy, diag)
+        dyn.rhs_kernel(t, y, p, load_table, j_table, guess, dy, diag)
         return dy.copy()
 
     n = int(round(t_end / t_sample))
@@ -549,7 +561,7 @@ def _simulate_ivp(
     states = sol.y.T.copy()
     diags = np.empty((states.shape[0], dyn.N_DIAG))
     for i, (t, y) in enumerate(zip(sol.t, states, strict=True)):
-        dyn.rhs_kernel(t, y, p, lc, ls, jc, js, guess, dy, diags[i])
+        dyn.rhs_kernel(t, y, p, load_table, j_table, guess, dy, diags[i])
     status = dyn.STATUS_OK
     if not np.all(np.isfinite(states)):
         status = dyn.STATUS_NONFINITE

@@ -93,10 +93,12 @@ def test_table_and_newton_kernels_give_the_same_run():
     s = presets.load("sec323")
     runs = []
     for table in (True, False):
-        p, lc, ls, jc, js = parameter_vector(s, "extended", slip_table=table)
+        p, load_table, j_table = parameter_vector(s, "extended", slip_table=table)
         out = np.empty((3, dyn.N_STATE))
         diag = np.empty((3, dyn.N_DIAG))
-        dyn.rk4_integrate(operating_point(s), 0.0, 1e-3, 2000, 1000, p, lc, ls, jc, js, out, diag)
+        dyn.rk4_integrate(
+            operating_point(s), 0.0, 1e-3, 2000, 1000, p, load_table, j_table, out, diag
+        )
         runs.append(out[-1, : dyn.N_MECH])
     # both solve Eq. 4 to rounding; 2000 steps of RK4 amplify that only mildly
     np.testing.assert_allclose(runs[0], runs[1], rtol=1e-10, atol=1e-14)
