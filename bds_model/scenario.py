@@ -14,24 +14,25 @@ from .series import FourierSeries
 from .validation import check_range
 
 # name: (low, high, low_inclusive, unit, description). Bounds are physical plausibility limits
-# wide enough for any beam-pumping drive; the API reuses them so both layers agree.
+# wide enough for any beam-pumping drive; the API reuses them so both layers agree. Lower bounds
+# are real sizes, not 0: a denormal diameter or modulus passes "> 0" and breaks the arithmetic.
 PARAMETER_BOUNDS: dict[str, tuple[float | None, float | None, bool, str, str]] = {
-    "P_H": (0.0, 1.0e6, False, "W", "motor rated power"),
-    "n0": (0.0, 10000.0, False, "rpm", "motor synchronous speed"),
+    "P_H": (100.0, 1.0e6, True, "W", "motor rated power"),
+    "n0": (100.0, 10000.0, True, "rpm", "motor synchronous speed"),
     "nH": (0.0, 10000.0, False, "rpm", "motor rated speed (below n0)"),
     "lambda_k": (1.0, 10.0, False, "-", "motor pull-out to rated torque ratio"),
-    "D1": (0.0, 3.0, False, "m", "driving (motor) sheave pitch diameter"),
-    "D2": (0.0, 5.0, False, "m", "driven (gearbox) sheave pitch diameter"),
-    "Ld": (0.0, 50.0, False, "m", "belt datum (unstretched pitch) length"),
-    "E": (0.0, 1.0e12, False, "Pa", "belt Young's modulus"),
-    "A": (0.0, 1.0e-2, False, "m^2", "belt cross-section, per belt"),
+    "D1": (0.02, 3.0, True, "m", "driving (motor) sheave pitch diameter"),
+    "D2": (0.02, 5.0, True, "m", "driven (gearbox) sheave pitch diameter"),
+    "Ld": (0.2, 50.0, True, "m", "belt datum (unstretched pitch) length"),
+    "E": (1.0e6, 1.0e12, True, "Pa", "belt Young's modulus"),
+    "A": (1.0e-7, 1.0e-2, True, "m^2", "belt cross-section, per belt"),
     "z": (1.0, 20.0, True, "-", "number of belts in parallel"),
-    "mu": (0.0, 5.0, False, "-", "effective (wedge) friction coefficient"),
+    "mu": (0.05, 5.0, True, "-", "effective (wedge) friction coefficient"),
     "gamma": (0.0, 0.1, True, "s", "Kelvin-Voigt damping time constant"),
-    "F0": (0.0, 1.0e6, False, "N", "static preload per belt"),
+    "F0": (1.0, 1.0e6, True, "N", "static preload per belt"),
     "rho": (0.0, 20.0, True, "kg/m", "belt mass per length, per belt"),
-    "J_es": (0.0, 1.0e3, False, "kg*m^2", "motor rotor + driving sheave inertia"),
-    "J_b0": (0.0, 1.0e5, False, "kg*m^2", "mean driven-side equivalent inertia"),
+    "J_es": (1.0e-4, 1.0e3, True, "kg*m^2", "motor rotor + driving sheave inertia"),
+    "J_b0": (1.0e-3, 1.0e5, True, "kg*m^2", "mean driven-side equivalent inertia"),
     "J_b1": (0.0, 1.0e5, True, "kg*m^2", "driven-side inertia fluctuation amplitude"),
     "omega_J": (0.0, 1.0e3, True, "rad/s", "inertia fluctuation frequency"),
     "phi_J": (-1.0e3, 1.0e3, True, "rad", "inertia fluctuation phase"),
@@ -40,7 +41,7 @@ PARAMETER_BOUNDS: dict[str, tuple[float | None, float | None, bool, str, str]] =
     "M0": (-1.0e7, 1.0e7, True, "N*m", "synthetic crank torque: constant term"),
     "M1": (-1.0e7, 1.0e7, True, "N*m", "synthetic crank torque: first harmonic amplitude"),
     "M2": (-1.0e7, 1.0e7, True, "N*m", "synthetic crank torque: second harmonic amplitude"),
-    "omega_f": (0.0, 1.0e4, False, "rad/s", "synthetic load frequency"),
+    "omega_f": (1.0e-3, 1.0e4, True, "rad/s", "synthetic load frequency"),
     "mu_b": (0.0, 0.1, True, "-", "bearing friction coefficient (extended)"),
     "d_b1": (0.0, 1.0, True, "m", "motor-side bearing bore"),
     "d_b2": (0.0, 1.0, True, "m", "gearbox-side bearing bore"),

@@ -127,9 +127,8 @@ def test_well_configs_in_schema_bounds_simulate_finitely_or_raise_value_error(co
     _simulate_or_reject(lambda: well_to_scenario(WellConfig.model_validate(config)))
 
 
-# Minimal cases the properties found with random seeds (denormal sizes pass the open lower
-# bounds of PARAMETER_BOUNDS). Strict xfail: once the model rejects them with a ValueError
-# these start passing, and the marker must go.
+# Minimal cases the properties found with random seeds while the lower bounds were open at 0
+# (denormal sizes passed "> 0"); the bounds are real sizes now and these must be rejected.
 KNOWN_GAPS = [
     pytest.param({"D2": 5e-324}, id="D2-denormal-ZeroDivisionError"),
     pytest.param({"D1": 5e-324}, id="D1-denormal-NaN-reported-ok"),
@@ -138,7 +137,6 @@ KNOWN_GAPS = [
 ]
 
 
-@pytest.mark.xfail(strict=True, reason="model gap reported to the lead: bounds open at 0")
 @pytest.mark.parametrize("overrides", KNOWN_GAPS)
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")
 def test_degenerate_sizes_inside_the_bounds_are_rejected(overrides):
