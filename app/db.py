@@ -30,7 +30,10 @@ def make_engine(url: str) -> Engine:
     connect_args = {"check_same_thread": False, "timeout": SQLITE_BUSY_TIMEOUT_MS / 1000}
     if is_sqlite and parsed.database and parsed.database != ":memory:":
         Path(parsed.database).parent.mkdir(parents=True, exist_ok=True)
-    engine = create_engine(url, connect_args=connect_args if is_sqlite else {})
+    # A request holds its session while it waits for a worker thread (40 in AnyIO), so the
+    # default pool of 5 + 10 made 100 concurrent readers time out (bench/load_test.py).
+    pool = {"pool_size": 20, "max_overflow": 80} if is_sqlite else {}
+    engine = create_engine(url, connect_args=connect_args if is_sqlite else {}, **pool)
     if is_sqlite:
         event.listen(engine, "connect", _sqlite_pragmas)
     return engine

@@ -46,7 +46,10 @@ def scenario_of(config: WellConfig | dict) -> Scenario:
 def check_well_config(config: WellConfig) -> WellConfig:
     """Cross-field checks the field bounds cannot express (nH < n0, belt not slack, ...) and
     the integrator's stability at the default step (a stiff belt needs a shorter one)."""
-    scenario = scenario_of(config)
+    try:
+        scenario = scenario_of(config)
+    except (RuntimeError, ArithmeticError) as exc:  # a root find that failed on odd inputs
+        raise ValueError(f"the model cannot evaluate this configuration: {exc}") from None
     check_time_step(scenario, default_time_step(scenario))
     return config
 

@@ -171,3 +171,16 @@ def test_ids_beyond_64_bits_are_422_not_a_driver_overflow(limited):
     batch = limited.post(BATCHES, json={"well_ids": [huge], "analyses": ["simulate"]})
     assert ("body", "well_ids", 0) in _errors(batch)
     assert limited.get(JOBS, params={"well_id": huge}).status_code == 422
+
+
+def test_a_model_root_find_that_fails_is_a_422_not_a_500(limited, monkeypatch):
+    # Found by schemathesis: a well whose Eq. 18 root find did not converge gave a 500.
+    import app.schemas
+
+    def not_converging(config):
+        raise RuntimeError("Failed to converge after 100 iterations.")
+
+    monkeypatch.setattr(app.schemas, "well_to_scenario", not_converging)
+    app.schemas._scenario_from_json.cache_clear()
+    errors = _errors(limited.post(WELLS, json=well_body("odd")))
+    assert "cannot evaluate this configuration" in errors[("body",)]["msg"]

@@ -47,7 +47,7 @@ def model_errors(scenario_source: dict, kind: str, options: dict, settings: Sett
     try:
         scenario = scenario_of(scenario_source)
         check_time_step(scenario, default_time_step(scenario))
-    except ValueError as exc:  # a well stored before a model check was added
+    except (ValueError, RuntimeError, ArithmeticError) as exc:  # stored before a check existed
         return [field_error(list(loc), str(exc))]
     return analysis_errors(scenario, kind, options, settings.max_simulated_time, loc)
 
