@@ -14,6 +14,7 @@ from app.db import make_engine, migrate
 from app.jobs.tasks import PERIOD_MARGIN
 from app.main import create_app
 from app.models import Well
+from app.problems import describe_bounds
 from app.schemas import scenario_of
 
 WELLS, BATCHES, JOBS = "/api/v1/wells", "/api/v1/batches", "/api/v1/jobs"
@@ -103,7 +104,9 @@ def test_out_of_range_and_non_finite_sweep_values_name_the_item(limited):
     well_id = _well(limited, load={"kind": "synthetic"})
     bad = _analysis(limited, well_id, "energy_vs_preload", {"preloads": [2000.0, -5.0]})
     entry = _errors(bad)[("body", "options", "preloads", 1)]
-    assert "preloads[1] = -5 N is outside the allowed range (0, 1e+06] N" == entry["msg"]
+    allowed = describe_bounds("F0")["allowed_range"]  # the model's bounds of F0 [N]
+    assert entry["msg"] == f"preloads[1] = -5 N is outside the allowed range {allowed} N"
+    assert entry["allowed_range"] == allowed
     # JSON has no NaN, but Python's parser accepts the literal: it must not reach the model.
     raw = '{"kind": "amplitude_frequency", "options": {"frequencies": [5.0, NaN]}}'
     nan = limited.post(
