@@ -293,19 +293,8 @@ def cmd_recommend(args) -> int:
          "; ".join(r["rejected_because"])]
         for p, r in zip(points, data["points"], strict=True)
     ]  # fmt: skip
-    chart = charts.energy_vs_preload(
-        {
-            "result": {
-                "points": [
-                    {**p, "feasible": r["feasible"]}
-                    for p, r in zip(points, data["points"], strict=True)
-                ],
-                "recommended_preload": data["preload"] if rec.feasible else None,
-                "band_preload": data["band_preload"] if rec.feasible else None,
-            },
-            "summary": {"recommended_centre_distance": data["centre_distance"]},
-        }
-    )
+    # the same figure the dashboard shows for a recommendation (slip threshold, current setting)
+    chart = charts.energy_vs_preload({"kind": "recommend", "result": data})
     if rec.feasible:
         summary = (f"recommended F0 = {rec.preload:.0f} N per belt, a = {rec.centre_distance:.4f} m"
                    f", loss {rec.loss_percent:.3f} %")  # fmt: skip
