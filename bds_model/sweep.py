@@ -205,27 +205,35 @@ def _inertia_varies(s: Scenario) -> bool:
     return s.crank_inertia is None and s.J_b1 > 0 and s.omega_J > 0
 
 
-def measurement_window(s: Scenario, min_time: float = 0.0) -> float:
+# Where J varies the window spans this many inertia periods estimated from the driven speed at
+# its start: enough for the ±2 % speed wobble that J itself causes.
+INERTIA_WINDOW_MARGIN = 1.06
+
+
+def measurement_window(s: Scenario, min_time: float = 0.0, omega2: float | None = None) -> float:
     """Simulated time per measurement window [s].
 
     Whole load periods, at least ``min_time``; where J varies, a little more than one inertia
-    period (the window is then cut to exactly one period of J in θ2, see
-    :func:`_inertia_period_end`).
+    period at the driven speed ``omega2`` [rad/s] (default Ω_ref); the window is then cut to
+    exactly one period of J in θ2 (:func:`_inertia_period_end`).
     """
     load_period = 2 * math.pi / s.omega_f
     if _inertia_varies(s):
-        inertia_period = 2 * math.pi / (s.k_J * s.omega_ref)
-        return math.ceil(1.15 * inertia_period / load_period) * load_period
+        speed = s.omega_ref if omega2 is None or omega2 <= 0 else omega2
+        inertia_period = 2 * math.pi / (s.k_J * speed)
+        return math.ceil(INERTIA_WINDOW_MARGIN * inertia_period / load_period) * load_period
     return math.ceil(min_time / load_period - 1e-9) * load_period
 
 
-def _inertia_period_end(s: Scenario, r: SimulationResult) -> int:
-    """Index of the last sample of exactly one period of J_bs(θ2) from the window's start."""
+def _inertia_period_end(s: Scenario, r: SimulationResult) -> int | None:
+    """Index of the last sample of exactly one period of J_bs(θ2) from the window's start.
+
+    None when the window fell short of a whole period (the driven pulley ran slower than
+    estimated): the next window, sized from this one's mean speed, covers it.
+    """
     x = s.k_J * r.theta2
     end = int(np.searchsorted(x, x[0] + 2 * math.pi))
-    if end >= x.size:
-        raise RuntimeError("measurement window shorter than one inertia period")
-    return end
+    return end if end < x.size else None
 
 
 def _rebase(s: Scenario, state: np.ndarray) -> tuple[Scenario, np.ndarray]:
@@ -345,9 +353,9 @@ def _sweep_direction(
     for done, i in enumerate(order):
         progress.step(done, n, f"{direction} sweep: {variable} = {grid[i]:.4g} rad/s")
         s, stepper.state = _at_frequency(base, variable, grid[i], stepper.state)
-        window = measurement_window(s, min_window)
         first = stepper.state is None
         r = stepper.run(s, settle_time * (4 if first else 1), record=False, align=True)
+        window = measurement_window(s, min_window, float(r.omega2[-1]))
         previous = None
         for w in range(1, max_windows + 1):
             if not r.ok:
@@ -356,7 +364,13 @@ def _sweep_direction(
             r = stepper.run(s, window, record=True)
             if not r.ok:
                 break
-            end = _inertia_period_end(s, r) if _inertia_varies(s) else None
+            if _inertia_varies(s):
+                end = _inertia_period_end(s, r)
+                window = measurement_window(s, min_window, float(np.mean(r.omega2)))
+                if end is None and w < max_windows:
+                    continue  # short of a whole J period: measure the next, resized window
+            else:
+                end = None
             current = window_amplitudes(r, phase0, end)
             windows[i] = w
             if current.change_from(previous) < rtol:
