@@ -72,7 +72,10 @@ def serve_command(args: argparse.Namespace) -> int:
     app = create_app(settings)
     print(f"bds-energy at {settings.base_url}/  (API {settings.base_url}/api/v1/docs)", flush=True)
     # uvicorn turns SIGINT/SIGTERM into a graceful shutdown; the lifespan stops the coordinator.
-    uvicorn.run(app, host=settings.host, port=settings.port, log_level="info")
+    # keep-alive longer than clients' pool reuse, so a reused connection is not closed under them
+    uvicorn.run(
+        app, host=settings.host, port=settings.port, log_level="info", timeout_keep_alive=30
+    )
     return 0
 
 
