@@ -112,8 +112,13 @@ async def _on_http(request: Request, exc: StarletteHTTPException) -> JSONRespons
 
 
 async def _on_unexpected(request: Request, exc: Exception) -> JSONResponse:
+    # Starlette answers unhandled errors from its outermost middleware, outside the one that
+    # adds the security headers, so this response carries them itself
+    from app.security import CONTENT_SECURITY_POLICY, SECURITY_HEADERS
+
     log.exception("unhandled error on %s %s", request.method, request.url.path)
-    return problem_response(request, 500, "internal error; see the server log")
+    headers = {"Content-Security-Policy": CONTENT_SECURITY_POLICY, **dict(SECURITY_HEADERS)}
+    return problem_response(request, 500, "internal error; see the server log", headers=headers)
 
 
 def install(app: FastAPI) -> None:

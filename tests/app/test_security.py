@@ -191,3 +191,21 @@ def test_loopback_hosts():
 def test_an_empty_token_is_refused(tmp_path):
     with pytest.raises(ValueError, match="must not be empty"):
         service_settings(tmp_path, api_token="  ")
+
+
+def test_an_unexpected_500_is_problem_json_with_the_security_headers(tmp_path):
+    settings = service_settings(tmp_path)
+    migrate(settings.resolved_database_url)
+    app = create_app(settings, run_coordinator=False)
+
+    @app.get("/boom")
+    def boom():
+        raise RuntimeError("secret internals")
+
+    with TestClient(app, raise_server_exceptions=False) as client:
+        response = client.get("/boom")
+    assert response.status_code == 500
+    assert response.headers["content-type"].startswith("application/problem+json")
+    assert response.headers["content-security-policy"] == CONTENT_SECURITY_POLICY
+    assert response.headers["x-frame-options"] == "DENY"
+    assert "secret internals" not in response.text
