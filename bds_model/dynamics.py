@@ -21,6 +21,7 @@ from numba import njit
 # IEEE-safe fast-math: contraction, reciprocals, reassociation; no nnan/ninf (the blow-up check
 # relies on isfinite)
 FAST = {"contract", "arcp", "reassoc", "nsz", "afn"}
+# nogil: thread-pool executors (inline, an in-process Dask cluster) run kernels in parallel
 
 # ---- state indices -------------------------------------------------------------------------
 I_DELTA, I_THETA2, I_OMEGA1, I_OMEGA2, I_U = 0, 1, 2, 3, 4
@@ -102,7 +103,7 @@ N_DIAG = 16
 STATUS_OK, STATUS_NONFINITE, STATUS_SLIDING_FAILURE = 0, 1, 2
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, nogil=True)
 def slip_angle_kernel(abs_s, F0, EA, span, R1, R2, mu, phi1, s_cap, guess):
     """Monotone Newton for α (see :func:`bds_model.belt.slip_angle`).
 
@@ -143,7 +144,7 @@ def slip_angle_kernel(abs_s, F0, EA, span, R1, R2, mu, phi1, s_cap, guess):
     return alpha, False, math.exp(mu * alpha), 1.0 / (span + alpha * R1), 1.0 / (span + alpha * R2)
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, nogil=True)
 def slip_angle_lookup(abs_s, p, span, R1, R2, mu, phi1):
     """α(|s|) by cubic Hermite interpolation of the node table appended to ``p``.
 
@@ -174,7 +175,7 @@ def slip_angle_lookup(abs_s, p, span, R1, R2, mu, phi1):
     return alpha, False, e, 1.0 / (span + alpha * R1), 1.0 / (span + alpha * R2)
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, nogil=True)
 def periodic_lookup(x, table):
     """Value and slope at angle x of a 2π-periodic function tabulated at x_i = 2π i/N.
 
@@ -199,7 +200,7 @@ def periodic_lookup(x, table):
     return value, d_dt / h
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, nogil=True)
 def _sign(x):
     if x > 0.0:
         return 1.0
@@ -208,7 +209,7 @@ def _sign(x):
     return 0.0
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, nogil=True)
 def rhs_kernel(t, y, p, load_table, j_table, alpha_guess, dy, diag):
     """Right-hand side dy/dt at (t, y); fills ``dy`` and the diagnostics ``diag``.
 
@@ -364,7 +365,7 @@ def rhs_kernel(t, y, p, load_table, j_table, alpha_guess, dy, diag):
     diag[D_SLIDING] = 1.0 if sliding else 0.0
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, nogil=True)
 def scratch_state():
     """Per-integration cache: [α, |s| of the last solve, t and M_LT of the last load call]."""
     cache = np.zeros(4)
@@ -372,7 +373,7 @@ def scratch_state():
     return cache
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, nogil=True)
 def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out):
     """Fixed-step classical RK4 from (t0, y0), recording every ``stride`` steps.
 
@@ -456,7 +457,7 @@ def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag
     return STATUS_OK, row, capped_steps, sliding_steps, n_steps
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, nogil=True)
 def periodic_rhs(t, y, p):
     """dy/dt of the mechanical state (δ, θ2, ω1, ω2) for shooting and Floquet analysis.
 

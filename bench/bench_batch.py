@@ -59,9 +59,12 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--wells", type=int, default=100)
     parser.add_argument("--quick", action="store_true", help="20 wells, process executor only")
+    parser.add_argument("--executor", choices=("process", "dask"), help="only this executor")
     args = parser.parse_args()
     n = 20 if args.quick else args.wells
     configs = [("process", 1), ("process", 2)] + ([] if args.quick else [("dask", 2)])
+    if args.executor:
+        configs = [c for c in configs if c[0] == args.executor]
     print(f"# Batch of {n} full reports (example wells)\n")
     print("| executor | workers | wall time [s] | wells/min | succeeded |")
     print("|---|---|---|---|---|")
