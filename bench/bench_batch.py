@@ -4,7 +4,8 @@
 
 Loads N copies of the example wells (renamed) into a fresh SQLite file, posts one batch of full
 reports and measures wall time and wells per minute for the process executor with 1 and 2
-workers and for a Dask LocalCluster with 2 workers. Everything runs on 127.0.0.1 in-process.
+workers and for a Dask LocalCluster (scheduler + 2 worker processes). Everything runs on
+127.0.0.1.
 """
 
 from __future__ import annotations
@@ -28,11 +29,25 @@ def fleet(n: int) -> list[dict]:
 
 
 def run_batch(executor: str, workers: int, n_wells: int) -> tuple[float, int]:
+    if executor == "dask":
+        # the production topology: a scheduler and worker processes on loopback
+        import distributed
+
+        with distributed.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+            host="127.0.0.1",
+        ) as cluster:  # fmt: skip
+            return _timed_batch(executor, workers, n_wells, cluster.scheduler_address)
+    return _timed_batch(executor, workers, n_wells, None)
+
+
+def _timed_batch(executor, workers, n_wells, scheduler) -> tuple[float, int]:
     with tempfile.TemporaryDirectory() as tmp:
         settings = Settings(
             data_dir=Path(tmp),
             executor=executor,
             workers=workers,
+            dask_scheduler=scheduler,
             load_examples=False,
             poll_interval=0.05,
         )

@@ -12,9 +12,11 @@ coordinator drains it; cancellation is a flag in the channel the task's progress
 
 from __future__ import annotations
 
+import math
 import multiprocessing
 import queue
 import sys
+import time
 from collections.abc import Callable
 from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -98,10 +100,21 @@ class DaskChannel:
 
 
 # ---- what a worker runs ------------------------------------------------------------------------
+# Progress reports and cancel checks cross processes (a Manager, a Dask scheduler round trip):
+# a task may call back hundreds of times a second, so reports are passed on at most this often.
+REPORT_INTERVAL = 0.2  # [s]
+
+
 def run_job(task: Callable, job_id: str, well_config: dict, options: dict, channel) -> dict:
     """Run ``task`` for ``job_id``; progress and cancellation go through ``channel``."""
+    last_report = -math.inf
 
     def progress(fraction: float, message: str = "") -> None:
+        nonlocal last_report
+        now = time.monotonic()
+        if now - last_report < REPORT_INTERVAL and fraction < 1.0:
+            return
+        last_report = now
         if channel.is_cancelled(job_id):
             raise JobCancelled(job_id)
         channel.report(job_id, min(max(float(fraction), 0.0), 1.0), str(message)[:500])
