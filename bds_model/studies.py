@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
@@ -61,6 +61,14 @@ class EnergyPoint:
     min_F2: float = math.nan
     max_F1: float = math.nan
     warnings: tuple[str, ...] = ()
+
+
+# the EnergyResult figures an EnergyPoint carries (same names, same units)
+_ENERGY_FIELDS = tuple(
+    f.name
+    for f in fields(EnergyPoint)
+    if f.name not in ("value", "F0", "a", "ok", "reason", "warnings")
+)
 
 
 @dataclass(frozen=True)
@@ -132,25 +140,9 @@ def energy_point(
         return EnergyPoint(**base, ok=False, reason=str(exc))
     if not r.ok:
         return EnergyPoint(**base, ok=False, reason="; ".join(r.warnings), warnings=r.warnings)
-    e = energy_consumption(r, periods=measure_periods)
-    return EnergyPoint(
-        **base,
-        ok=True,
-        eta_ec_percent=e.eta_ec_percent,
-        eta_ec_energy_percent=e.eta_ec_energy_percent,
-        loss_percent=e.loss_percent,
-        P_in=e.P_in,
-        P_loss=e.P_loss,
-        P_creep=e.P_creep,
-        P_slip=e.P_slip,
-        P_damp=e.P_damp,
-        P_brg=e.P_brg,
-        gross_slip_fraction=e.gross_slip_fraction,
-        slip_utilisation=e.slip_utilisation,
-        min_F2=e.min_F2,
-        max_F1=e.max_F1,
-        warnings=r.warnings,
-    )
+    energy = energy_consumption(r, periods=measure_periods).to_dict()
+    figures = {name: energy[name] for name in _ENERGY_FIELDS}
+    return EnergyPoint(**base, ok=True, warnings=r.warnings, **figures)
 
 
 def validate_values(name: str, values) -> np.ndarray:
