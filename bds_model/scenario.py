@@ -37,7 +37,7 @@ PARAMETER_BOUNDS: dict[str, tuple[float | None, float | None, bool, str, str]] =
     "omega_J": (0.0, 1.0e3, True, "rad/s", "inertia fluctuation frequency"),
     "phi_J": (-1.0e3, 1.0e3, True, "rad", "inertia fluctuation phase"),
     "i_box": (1.0, 1000.0, True, "-", "gearbox ratio"),
-    "eta_box": (0.0, 1.0, False, "-", "gearbox efficiency"),
+    "eta_box": (0.5, 1.0, True, "-", "gearbox efficiency"),
     "M0": (-1.0e7, 1.0e7, True, "N*m", "synthetic crank torque: constant term"),
     "M1": (-1.0e7, 1.0e7, True, "N*m", "synthetic crank torque: first harmonic amplitude"),
     "M2": (-1.0e7, 1.0e7, True, "N*m", "synthetic crank torque: second harmonic amplitude"),
