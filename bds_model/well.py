@@ -277,7 +277,7 @@ class GearboxSection(_Section):
     """Gear reducer."""
 
     ratio: Q("dimensionless", 1.0, 1000.0, "gearbox ratio i_box") = 30.0
-    efficiency: Q("dimensionless", 0.0, 1.0, "gearbox efficiency eta_box", gt=True) = 0.95
+    efficiency: Q("dimensionless", 0.5, 1.0, "gearbox efficiency eta_box") = 0.95
     torque_rating: (
         Q("moment", 0.0, 1.0e7, "peak torque rating (default: from the designation)", gt=True)
         | None
