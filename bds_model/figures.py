@@ -144,6 +144,16 @@ def _grid(low, high, n, geometric=False) -> tuple[float, ...]:
     return tuple(round(float(v), 6) for v in values)
 
 
+# Figs. 18 and 19 share their energy panel: the paper's η_ec, η_ec,E and the extended total loss
+ENERGY_PANEL = Panel(
+    "a",
+    "(a) energy consumption",
+    "energy",
+    ("eta_ec_percent", "eta_ec_energy_percent", "loss_percent"),
+    "energy consumption",
+    "%",
+)
+
 # ---- the registry ---------------------------------------------------------------------------
 _OMEGA_F = dict(grid=_grid(40, 400, 37), quick_grid=(130.0, 160.0, 190.0), rtol=2e-3)
 # ω_J up to 700 rad/s: J then varies faster than the load, so the step is set by ω_J.
@@ -318,14 +328,7 @@ _FIGURES = (
             ),
         ),  # fmt: skip
         (
-            Panel(
-                "a",
-                "(a) energy consumption",
-                "energy",
-                ("eta_ec_percent", "eta_ec_energy_percent", "loss_percent"),
-                "energy consumption",
-                "%",
-            ),
+            ENERGY_PANEL,
             Panel(
                 "b",
                 "(b) gross slip",
@@ -351,16 +354,7 @@ _FIGURES = (
                 fidelity="both",
             ),
         ),  # fmt: skip
-        (
-            Panel(
-                "a",
-                "(a) energy consumption",
-                "energy",
-                ("eta_ec_percent", "eta_ec_energy_percent", "loss_percent"),
-                "energy consumption",
-                "%",
-            ),
-        ),  # fmt: skip
+        (ENERGY_PANEL,),  # fmt: skip
     ),
 )
 FIGURES: dict[str, FigureSpec] = {f.name: f for f in _FIGURES}
