@@ -44,6 +44,12 @@ class Settings(BaseSettings):
     max_simulated_time: float = Field(600.0, gt=0, description="Simulated time per run [s]")
     max_request_body: int = Field(5_000_000, ge=1024, description="Request body size [bytes]")
     job_time_budget: float = Field(1800.0, gt=0, description="Wall-clock budget of one job [s]")
+    job_stop_grace: float = Field(
+        30.0,
+        gt=0,
+        description="After the budget, time a job gets to stop at a progress step before its "
+        "worker process is terminated [s]",
+    )
 
     # Coordinator tuning.
     lease_seconds: float = Field(30.0, gt=0, description="A running job's lease [s]")

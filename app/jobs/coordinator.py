@@ -47,6 +47,7 @@ class _InFlight:
     over_budget: bool = False
     cancel_sent: bool = False
     write_failures: int = 0
+    bystander: bool = False  # its worker was terminated to stop another job
 
 
 class Coordinator:
@@ -166,12 +167,32 @@ class Coordinator:
             ).all()
         )
         budget = self.settings.job_time_budget
+        stuck = []
         for entry in self._in_flight.values():
-            if time.monotonic() - entry.submitted > budget:
+            elapsed = time.monotonic() - entry.submitted
+            if elapsed > budget:
                 entry.over_budget = True
             if (entry.job_id in flagged or entry.over_budget) and not entry.cancel_sent:
                 self.executor.channel.cancel(entry.job_id)
                 entry.cancel_sent = True
+            if entry.over_budget and elapsed > budget + self.settings.job_stop_grace:
+                stuck.append(entry)
+        if stuck and not any(e.future.done() for e in stuck):
+            self._terminate_for(stuck)
+
+    def _terminate_for(self, stuck: list[_InFlight]) -> None:
+        """A job past its budget and grace never reached a progress step: stop its worker.
+
+        Only the process executor can: its pool is terminated and restarted; the other jobs
+        running in it go back to the queue without being charged an attempt.
+        """
+        if self.executor.name != "process":
+            return
+        log.warning("terminating workers: job(s) %s over budget and not stopping",
+                    ", ".join(e.job_id for e in stuck))  # fmt: skip
+        for entry in self._in_flight.values():
+            entry.bystander = entry not in stuck
+        _terminate_workers(self.executor)
 
     def _claim_and_submit(self, session: Session) -> None:
         free = self.settings.workers - len(self._in_flight)
@@ -224,9 +245,14 @@ class Coordinator:
         exc = entry.future.exception()
         if exc is None:
             self._succeed(session, entry.job_id, entry.future.result())
-        elif isinstance(exc, JobCancelled) and entry.over_budget:
+        elif entry.over_budget and (isinstance(exc, JobCancelled) or is_worker_crash(exc)):
             limit = self.settings.job_time_budget
             self._finish(session, entry.job_id, "failed", error=f"over the {limit:g} s budget")
+            return is_worker_crash(exc)
+        elif entry.bystander and is_worker_crash(exc):
+            note = "re-queued: its worker was stopped for another job's time budget"
+            self._finish(session, entry.job_id, "queued", message=note, attempts=Job.attempts - 1)
+            return True
         elif isinstance(exc, JobCancelled):
             self._finish(session, entry.job_id, "cancelled", message="cancelled")
         elif is_worker_crash(exc):

@@ -35,7 +35,13 @@ def crashing(well_config: dict, options: dict, progress) -> dict:
 
 
 def slow(well_config: dict, options: dict, progress) -> dict:
-    """Sleep in short steps for ``seconds`` [s], checking for cancellation between steps."""
+    """Sleep in short steps for ``seconds`` [s], checking for cancellation between steps.
+
+    With ``starts`` (a file path) each run appends a line, so tests can count runs.
+    """
+    if options.get("starts"):
+        with open(options["starts"], "a") as log:
+            log.write("start\n")
     deadline = time.monotonic() + float(options.get("seconds", 30))
     while time.monotonic() < deadline:
         progress(0.5, "sleeping")
@@ -55,7 +61,15 @@ def report_with_saving(well_config: dict, options: dict, progress) -> dict:
     return payload
 
 
+def stuck(well_config: dict, options: dict, progress) -> dict:
+    """Sleep ``seconds`` [s] without a progress call: only terminating its worker stops it."""
+    progress(0.1, "entering a long call")
+    time.sleep(float(options.get("seconds", 60)))
+    return {"kind": "stuck", "summary": tasks.summary()}
+
+
 FAKES = {
+    "stuck": stuck,
     "sum_of_squares": sum_of_squares,
     "failing": failing,
     "crashing": crashing,
