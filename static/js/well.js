@@ -144,6 +144,7 @@
       const final = await BDS.watchJob(job.id, showProgress);
       if (final.status === "succeeded") await showResult(job.id);
       else BDS.showMessage(error, `The report ${final.status}: ${final.error || final.message}`);
+      await refreshHistory();
     } catch (err) {
       BDS.showMessage(error, `Could not run the report: ${BDS.problemText(err)}`);
     } finally {
@@ -155,22 +156,39 @@
   $("run-report").addEventListener("click", runReport);
   $("cancel-report").addEventListener("click", (event) =>
     BDS.api(`jobs/${event.target.dataset.job}`, { method: "DELETE" }).catch(() => {}));
-  for (const button of document.querySelectorAll(".show-job")) {
-    button.addEventListener("click", () => showResult(button.dataset.job).catch((err) =>
-      BDS.showMessage($("report-error"), `Could not show the result: ${BDS.problemText(err)}`)));
+  function bindHistory() {
+    for (const button of document.querySelectorAll(".show-job")) {
+      button.addEventListener("click", () => showResult(button.dataset.job).catch((err) =>
+        BDS.showMessage($("report-error"), `Could not show the result: ${BDS.problemText(err)}`)));
+    }
+    const history = $("history-form");
+    if (history) {
+      history.addEventListener("submit", (event) => {
+        const picked = [...history.querySelectorAll(".compare-pick:checked")].map((c) => c.value);
+        if (picked.length < 2) {
+          event.preventDefault();
+          BDS.showMessage($("report-error"), "Tick two or more analyses in the history to compare them.");
+          return;
+        }
+        $("compare-jobs").value = picked.join(",");
+      });
+    }
   }
-  const history = $("history-form");
-  if (history) {
-    history.addEventListener("submit", (event) => {
-      const picked = [...history.querySelectorAll(".compare-pick:checked")].map((c) => c.value);
-      if (picked.length < 2) {
-        event.preventDefault();
-        BDS.showMessage($("report-error"), "Tick two or more analyses in the history to compare them.");
-        return;
-      }
-      $("compare-jobs").value = picked.join(",");
-    });
+
+  // The history is server-rendered: after a run, take the fresh section from the page itself.
+  async function refreshHistory() {
+    const response = await fetch(window.location.pathname, { headers: { Accept: "text/html" } });
+    if (!response.ok) return;
+    const page = new DOMParser().parseFromString(await response.text(), "text/html");
+    const selector = 'section[aria-labelledby="history-title"]';
+    const fresh = page.querySelector(selector);
+    const current = document.querySelector(selector);
+    if (fresh && current) {
+      current.replaceWith(document.importNode(fresh, true));
+      bindHistory();
+    }
   }
+  bindHistory();
 
   BDS.editor.init($("well-form"), wellId, (well) => { $("well-version").textContent = well.version; });
   if (root.dataset.latestJob) {

@@ -166,6 +166,9 @@ def test_full_report_shows_progress_then_charts_and_the_apis_numbers(
     assert card["preload"] == f"{rec['preload']:,.0f}"
     headline = ui.locator("#rec-headline").text_content()
     assert f"{rec['centre_distance'] * 1e3:,.1f} mm" in headline
+    # the history section refreshes itself: the new report is there, ready to show or compare
+    ui.wait_for_selector(f'.show-job[data-job="{job_id}"]', timeout=10_000)
+    assert ui.locator(f'.compare-pick[value="{job_id}"]').count() == 1
     shoot(ui, screenshot_dir, "well-report")
 
 
