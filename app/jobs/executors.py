@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import os
 import queue
 import sys
 import time
@@ -168,6 +169,18 @@ class InlineExecutor(ExecutorHandle):
         return ThreadPoolExecutor(self.workers, thread_name_prefix="bds-inline")
 
 
+# Worker processes run below the web server's priority: on a machine they share, page and API
+# requests get the CPU first and a batch takes what is left.
+WORKER_NICENESS = 10
+
+
+def _start_worker() -> None:
+    """Process-pool initializer: lower this worker's priority, then load the kernels."""
+    if hasattr(os, "nice"):
+        os.nice(WORKER_NICENESS)
+    warm_up()
+
+
 def _process_context():
     return multiprocessing.get_context("forkserver" if sys.platform == "linux" else "spawn")
 
@@ -180,7 +193,9 @@ class ProcessExecutor(ExecutorHandle):
         return QueueChannel(self._manager.Queue(), self._manager.dict())
 
     def _make_executor(self) -> Executor:
-        return ProcessPoolExecutor(self.workers, mp_context=_process_context(), initializer=warm_up)
+        return ProcessPoolExecutor(
+            self.workers, mp_context=_process_context(), initializer=_start_worker
+        )
 
     def shutdown(self, wait: bool = True) -> None:
         super().shutdown(wait)
