@@ -54,7 +54,6 @@ N_MECH = 5  # δ, θ2, ω1, ω2, u
     P_OMEGA_F,
     P_PHASE0,
     P_LOAD_KIND,
-    P_LOAD_MEAN,
     P_THETA_C0,
     P_J_MEAN,
     P_J_KAPPA,
@@ -73,8 +72,8 @@ N_MECH = 5  # δ, θ2, ω1, ω2, u
     P_INV_J_ES,
     P_INV_2ZEA,
     P_TABLE_N,
-) = range(41)
-N_PARAM = 41  # a slip-angle node table (2 values per node) may follow, see P_TABLE_N
+) = range(40)
+N_PARAM = 40  # a slip-angle node table (2 values per node) may follow, see P_TABLE_N
 
 LOAD_SYNTHETIC, LOAD_CRANK = 0.0, 1.0
 

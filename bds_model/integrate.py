@@ -99,7 +99,6 @@ def parameter_vector(
         load_table = np.zeros((0, 2))
     else:
         p[dyn.P_LOAD_KIND] = dyn.LOAD_CRANK
-        p[dyn.P_LOAD_MEAN] = s.crank_load.torque.mean
         load_table = periodic_table(s.crank_load.torque)
     if s.crank_inertia is None:
         p[dyn.P_J_MEAN] = s.J_b0
@@ -196,8 +195,16 @@ def driven_torque_over_cycle(scenario: Scenario, fidelity: str, n: int = 4096) -
     if scenario.crank_load is None:
         m_lt = synthetic_crank_torque(phase, scenario.M0, scenario.M1, scenario.M2)
     else:
-        m_lt = scenario.crank_load.torque(phase)
+        m_lt = _crank_torque_cycle(scenario.crank_load.torque, n)
     return driven_pulley_torque(m_lt, scenario.i_box, eta)
+
+
+@functools.lru_cache(maxsize=64)
+def _crank_torque_cycle(torque: FourierSeries, n: int) -> np.ndarray:
+    """M_LT at n crank angles; a recommendation asks for the same card's cycle 30 times."""
+    values = torque(np.linspace(0, 2 * np.pi, n, endpoint=False))
+    values.setflags(write=False)
+    return values
 
 
 def mean_driven_torque(scenario: Scenario, fidelity: str) -> float:

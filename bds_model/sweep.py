@@ -249,7 +249,6 @@ def _rebase(s: Scenario, state: np.ndarray) -> tuple[Scenario, np.ndarray]:
 class _Stepper:
     """Carries state and load phase from one frequency to the next."""
 
-    scenario: Scenario
     fidelity: str
     dt: float | None
     state: np.ndarray | None = None
@@ -483,7 +482,7 @@ def amplitude_frequency(
         raise ValueError(
             "floquet=True needs a time-periodic system: constant J (J_b1 = 0) and an omega_f sweep"
         )
-    stepper = _Stepper(scenario, fidelity, dt, method=method, ivp_rtol=ivp_rtol)
+    stepper = _Stepper(fidelity, dt, method=method, ivp_rtol=ivp_rtol)
     tracker = Progress(progress, cancel)
     curves = {}
     for k, direction in enumerate(directions):
