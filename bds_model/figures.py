@@ -8,8 +8,9 @@ their unit, one series per family member, measure and sweep direction with the y
 their unit, the jumps and hysteresis bands detected, the preset and the overrides used.
 
 Choices the paper does not state (documented in docs/analyses.md): the frequency grids, the
-family values, J varying (ω_J = 1 rad/s, J_b1 = 1 kg·m²) during ω_f sweeps, and a 1 % up/down
-tolerance for hysteresis where J varies (the amplitudes there settle only to ~0.2 %).
+family values, and J varying (ω_J = 1 rad/s, J_b1 = 1 kg·m²) during ω_f sweeps, drawn as the mean
+over the J cycle with its min–max envelope (frozen-J orbits, :mod:`bds_model.sweep`). Hysteresis
+and jumps follow the one rule of :func:`bds_model.jumps.sweep_verdict`.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from .progress import Progress
 from .scenario import PARAMETER_BOUNDS, Scenario
 from .studies import energy_vs_parameter
 from .sweep import UNITS as SWEEP_UNITS
-from .sweep import amplitude_frequency, curve_jumps
+from .sweep import amplitude_frequency
 
 FREQUENCY, STEADY, ENERGY = "frequency", "steady", "energy"
 
@@ -52,11 +53,6 @@ ENERGY_MEASURES = {
     "loss_percent": "extended",
     "gross_slip_fraction": "extended",
 }
-# Where J varies the window amplitudes settle to ~rtol only; a real orbit change is far larger.
-HYSTERESIS_RTOL = 1e-2
-# A band counts as hysteresis when up and down differ by this fraction of the amplitude [-]:
-# single samples of J-varying sweeps disagree by up to ~2 % from the window noise alone.
-SIGNIFICANT_HYSTERESIS = 0.05
 
 
 @dataclass(frozen=True)
@@ -81,7 +77,7 @@ class Study:
     members, quick_members : tuple of float
         Its values [its unit]; empty: the preset alone.
     rtol : float
-        Steady-state tolerance of the sweep windows [-].
+        Steady-state tolerance of the periodic (J constant or frozen) orbits [-].
     dt : float, optional
         RK4 step [s] (default: the sweep's min(1 ms, T_f/80)).
     log_x : bool
@@ -99,7 +95,7 @@ class Study:
     family: str | None = None
     members: tuple[float, ...] = ()
     quick_members: tuple[float, ...] = ()
-    rtol: float = 2e-3
+    rtol: float = 1e-5
     dt: float | None = None
     log_x: bool = False
     fidelity: str = "paper"
@@ -155,12 +151,11 @@ ENERGY_PANEL = Panel(
 )
 
 # ---- the registry ---------------------------------------------------------------------------
-_OMEGA_F = dict(grid=_grid(40, 400, 37), quick_grid=(130.0, 160.0, 190.0), rtol=2e-3)
+_OMEGA_F = dict(grid=_grid(40, 400, 37), quick_grid=(130.0, 160.0, 190.0))
 # ω_J up to 700 rad/s: J then varies faster than the load, so the step is set by ω_J.
 _OMEGA_J = dict(
     grid=_grid(1, 700, 36, geometric=True),
     quick_grid=(100.0, 300.0, 400.0),
-    rtol=2e-3,
     dt=2.5e-4,
     log_x=True,
 )
@@ -175,11 +170,16 @@ _ANGLE_PANELS = (
 )  # fmt: skip
 _OMEGA_F_CHOICE = (
     "ω_f grid 40–400 rad/s (10 rad/s steps) covers ω_n/2 and ω_n of the belt mode "
-    "(ω_n ≈ 320–350 rad/s, ∝ √E); J varies at ω_J = 1 rad/s as in the preset."
+    "(ω_n ≈ 320–350 rad/s, ∝ √E); J varies at ω_J = 1 rad/s as in the preset: the curves are "
+    "the mean over the J cycle of the per-load-period amplitude, the shading its min–max "
+    "envelope (periodic orbits at 8 frozen J values; J changes over ~7 s, the belt transient "
+    "decays in ~0.07 s)."
 )
 _OMEGA_J_CHOICE = (
     "ω_J grid 1–700 rad/s (geometric, 36 points), ω_f = 10 rad/s, RK4 step 0.25 ms so the "
-    "fastest J period has ≥ 36 steps."
+    "fastest J period has ≥ 36 steps; each point is the mean of the per-load-period amplitude "
+    "over ≥ 30 J periods (and ≥ 30 load periods), shaded min–max; a point whose block means "
+    "scatter by > 1 % is marked unconverged."
 )
 
 
@@ -398,23 +398,20 @@ def _members(study: Study, quick: bool) -> list[tuple[str, dict]]:
     return [(f"{study.family} = {v:g} {unit}", {study.family: float(v)}) for v in values]
 
 
-def _band(label: str, measure: str, band, grid: np.ndarray, curve) -> dict:
-    """A hysteresis band with its up/down difference relative to the amplitude [-]."""
-    inside = (grid >= band.frequency_low) & (grid <= band.frequency_high)
-    up, down = (curve.curves[d].values[measure][inside] for d in ("up", "down"))
-    relative = float(np.nanmax(np.abs(up - down) / np.maximum(np.abs(up), np.abs(down))))
+def _envelope(curve, sweep: str, measure: str) -> dict:
+    """The min–max envelope and scatter of one measure of one sweep, and its convergence."""
+    c = curve.curves[sweep]
     return {
-        "label": label,
-        "measure": measure,
-        **asdict(band),
-        "relative_difference": relative,
-        "significant": relative >= SIGNIFICANT_HYSTERESIS,
+        "low": _clean(c.minimum[measure]),
+        "high": _clean(c.maximum[measure]),
+        "scatter": _clean(c.scatter[measure]),
+        "converged": [bool(x) for x in c.converged],
     }
 
 
 def _run_frequency(study, scenario, grid, members, tracker) -> dict:
     """Up/down amplitude-frequency sweeps, one per family member."""
-    lines, bands, warnings = [], [], []
+    lines, bands, warnings, notes = [], [], [], []
     for k, (label, member) in enumerate(members):
         part = tracker.part(k / len(members), 1 / len(members))
         curve = amplitude_frequency(
@@ -424,19 +421,30 @@ def _run_frequency(study, scenario, grid, members, tracker) -> dict:
             fidelity=study.fidelity,
             rtol=study.rtol,
             dt=study.dt,
-            hysteresis_rtol=HYSTERESIS_RTOL,
             progress=part.report,
             cancel=part.cancel,
         )
         for sweep, c in curve.curves.items():
-            converged = [bool(x) for x in c.converged]
             for measure, y in c.values.items():
-                jumps = curve_jumps(grid, y, sweep)
-                lines.append(_line(label, member, measure, sweep, y, jumps, converged=converged))
+                jumps = c.jumps.get(measure, ())
+                extra = _envelope(curve, sweep, measure)
+                lines.append(_line(label, member, measure, sweep, y, jumps, **extra))
         for measure, found in curve.hysteresis.items():
-            bands += [_band(label, measure, b, grid, curve) for b in found]
+            bands += [
+                {"label": label, "measure": measure, **asdict(b), "significant": True}
+                for b in found
+            ]
+        differences = curve.largest_difference
+        notes.append(
+            {"label": label, "inertia": curve.inertia, "j_samples": curve.j_samples,
+             "largest_difference": dict(zip(differences, _clean(differences.values()),
+                                            strict=True))}
+        )  # fmt: skip
         warnings += [f"{label}: {w}" for w in curve.warnings]
-    return {"lines": lines, "hysteresis": bands, "warnings": warnings, "references": []}
+    return {
+        "lines": lines, "hysteresis": bands, "warnings": warnings, "references": [],
+        "notes": notes,
+    }  # fmt: skip
 
 
 def _run_steady(study, scenario, grid, members, tracker) -> dict:
@@ -445,6 +453,8 @@ def _run_steady(study, scenario, grid, members, tracker) -> dict:
     total = len(members) * grid.size
     for k, (label, member) in enumerate(members):
         values = {m: [] for m in SWEEP_UNITS}
+        low = {m: [] for m in SWEEP_UNITS}
+        high = {m: [] for m in SWEEP_UNITS}
         converged = []
         for i, x in enumerate(grid):
             tracker.step(k * grid.size + i, total, f"{label}: {study.x} = {x:g}")
@@ -460,10 +470,13 @@ def _run_steady(study, scenario, grid, members, tracker) -> dict:
             c = curve.curves["up"]
             for m in values:
                 values[m].append(float(c.values[m][0]))
+                low[m].append(float(c.minimum[m][0]))
+                high[m].append(float(c.maximum[m][0]))
             converged.append(bool(c.converged[0]))
             warnings += [f"{label}, {study.x} = {x:g}: {w}" for w in curve.warnings]
         for measure, y in values.items():
-            lines.append(_line(label, member, measure, None, y, converged=converged))
+            envelope = {"low": _clean(low[measure]), "high": _clean(high[measure])}
+            lines.append(_line(label, member, measure, None, y, converged=converged, **envelope))
     return {"lines": lines, "hysteresis": [], "warnings": warnings, "references": []}
 
 
@@ -532,7 +545,8 @@ def _panel_data(panel: Panel, study: Study, grid, result: dict) -> dict:
         "hysteresis": bands,
         "references": result["references"],
         "has_jumps": any(s["jumps"] for s in series),
-        "has_hysteresis": any(b["significant"] for b in bands),
+        "has_hysteresis": bool(bands),
+        "notes": result.get("notes", []),
     }  # fmt: skip
 
 

@@ -1,29 +1,48 @@
 """Amplitude-frequency curves by stepped sweeps with continuation (MODEL.md §9).
 
 The excitation frequency (the load's ω_f or the inertia's ω_J) is stepped up, then down. Each step
-starts from the previous step's full state and load phase, settles, then measures over whole
-periods until the once-per-window amplitudes stop changing.
+starts from the previous step's full state at load phase 0. The compiled driver
+(:mod:`bds_model.sweep_kernel`) integrates whole load periods and measures each one online.
+
+How a point is measured depends on the inertia:
+
+- **J constant** (``J_b1 = 0``): the response is periodic. Periods are integrated until the
+  amplitudes have converged (change and estimated transient tail below ``rtol``); the values are
+  those of the last period, the scatter the estimated remaining error.
+- **J varying slowly against the load** (an ω_f sweep with the paper-form J at ω_J ≪ ω_f, or a
+  crank-angle J): ``inertia="frozen"`` (default). The response is quasi-periodic, but J changes
+  over seconds while the belt transient decays in about 0.1 s, so at each instant the drive sits
+  on the periodic orbit of the *frozen* J. The point is the set of periodic orbits at
+  ``j_samples`` values of the inertia phase (J and its slope J' held, J' ω2²/2 acting as the
+  constant torque it is over one load period): the curve is their mean over the J cycle, the
+  envelope their min and max (trigonometric interpolation between the samples).
+- **J varying at any rate**: ``inertia="direct"`` (default for ω_J sweeps). After settling,
+  every load period over at least ``j_periods`` inertia periods is measured; the curve is the mean
+  over those periods, the envelope their min and max, the scatter the spread of the means of three
+  consecutive blocks. A point whose scatter exceeds ``mean_rtol`` of its mean is not converged.
+
+Hysteresis and jumps follow :func:`bds_model.jumps.sweep_verdict`, the rule every caller uses.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from . import dynamics as dyn
-from .integrate import SimulationResult, parameter_vector, simulate
-from .jumps import HysteresisBand, Jump, detect_jumps, hysteresis_bands, validate_frequencies
+from . import sweep_kernel as kernel
+from .integrate import belt_mode_frequency, check_time_step, operating_point, parameter_vector
+from .jumps import HysteresisBand, Jump, SweepVerdict, sweep_verdict, validate_frequencies
 from .periodic import Bifurcation, detect_bifurcations, shoot_periodic_orbit
 from .progress import Progress
 from .scenario import Scenario
 
 VARIABLES = ("omega_f", "omega_J")
-# A jump is at least this fraction of the curve's peak [-]: the detector's own criterion is
-# relative to the curve's range, which flags 3 % steps on nearly flat A_θ curves.
-JUMP_MIN_FRACTION = 0.1
 DIRECTIONS = ("up", "down")
+INERTIA_MODES = ("auto", "frozen", "direct")
 MEASURES = ("A_theta1", "A_theta2", "A_delta", "A_K1")
 HARMONICS = ("H1_theta1", "H2_theta1", "H1_theta2", "H2_theta2", "H1_delta", "H2_delta")
 UNITS = {
@@ -40,80 +59,33 @@ UNITS = {
     "mean_omega1": "rad/s",
     "mean_omega2": "rad/s",
 }
+assert tuple(UNITS) == kernel.MEASURE_NAMES
+MAX_FREQUENCIES = 1000
+SETTLE_DECAYS = 12.0  # decay times simulated before measuring a quasi-periodic point [-]
+FIRST_POINT_FACTOR = 4.0  # the first point starts from the quasi-static state: settle longer
+MIN_WINDOWS = 30  # load periods measured at least at a quasi-periodic point [-]
+BLOCKS = 3  # consecutive blocks whose means give the scatter of a quasi-periodic point [-]
+ENVELOPE_SAMPLES = 64  # inertia phases the frozen-J envelope is interpolated to [-]
 
 
-@dataclass(frozen=True)
-class WindowAmplitudes:
-    """Amplitudes measured over one window of whole periods (SI)."""
+def decay_time(s: Scenario) -> float:
+    """Slowest linear decay time of the drive [s]: the belt mode or the motor (rigid) mode.
 
-    values: dict
-
-    def change_from(self, other: WindowAmplitudes | None) -> float:
-        """Largest relative change of the half peak-to-peak measures [-]."""
-        if other is None:
-            return math.inf
-        return max(
-            abs(self.values[k] - other.values[k]) / max(abs(self.values[k]), 1e-300)
-            for k in MEASURES
-        )
-
-
-def _detrended(t, x):
-    """x minus its mean-rate line (the chord over the window).
-
-    Over whole periods the chord removes the mean rotation exactly and the half peak-to-peak of
-    what is left does not depend on where the window starts. MODEL.md §9 names the least-squares
-    line; its slope picks up part of the oscillation and so depends on the window's start phase,
-    which would show up and down sweeps (starting at different phases) as false hysteresis.
+    Notes
+    -----
+    Belt mode: Kelvin-Voigt damping gives a decay rate γ ω_n²/2 (ω_n of
+    :func:`bds_model.integrate.belt_mode_frequency`). Rigid mode: the motor torque slope at small
+    slip, dM/dω ≈ 2 M_max/(S_m ω0) (Eq. 14), against the total inertia
+    J_es + J_bs (R1/R2)². With γ = 0 the belt mode is damped only through the motor: the
+    rigid-mode time is then used for both (a floor of 5 ms keeps the step count finite).
     """
-    slope = (x[-1] - x[0]) / (t[-1] - t[0])
-    return x - slope * (t - t[0])
-
-
-def _harmonic_amplitudes(phase, x):
-    """Amplitudes of x at the load phase φ and 2φ by least squares [unit of x]."""
-    design = np.column_stack(
-        [np.ones_like(phase), np.cos(phase), np.sin(phase), np.cos(2 * phase), np.sin(2 * phase)]
-    )
-    coef, *_ = np.linalg.lstsq(design, x, rcond=None)
-    return math.hypot(coef[1], coef[2]), math.hypot(coef[3], coef[4])
-
-
-def window_amplitudes(
-    result: SimulationResult, load_phase0: float, end: int | None = None
-) -> WindowAmplitudes:
-    """Amplitude measures of one measurement window (MODEL.md §9).
-
-    A_θi: half peak-to-peak of θi after removing the least-squares line [rad]; A_δ half
-    peak-to-peak belt stretch [m]; A_K1 half peak-to-peak tight-side stiffness [N/m] (the paper's
-    equivalent stiffness amplitude); H1/H2: harmonic amplitudes at ω_f and 2ω_f. Samples up to
-    index ``end`` (inclusive; default all).
-    """
-    keep = slice(0, None if end is None else end + 1)
-    t = result.t[keep]
-    th1 = _detrended(t, result.theta1[keep])
-    th2 = _detrended(t, result.theta2[keep])
-    delta = result.delta[keep]
-    phase = load_phase0 + result.scenario.omega_f * (t - t[0])
-    h1_1, h2_1 = _harmonic_amplitudes(phase, th1)
-    h1_2, h2_2 = _harmonic_amplitudes(phase, th2)
-    h1_d, h2_d = _harmonic_amplitudes(phase, delta)
-    return WindowAmplitudes(
-        {
-            "A_theta1": 0.5 * float(np.ptp(th1)),
-            "A_theta2": 0.5 * float(np.ptp(th2)),
-            "A_delta": 0.5 * float(np.ptp(delta)),
-            "A_K1": 0.5 * float(np.ptp(result.K1[keep])),
-            "H1_theta1": h1_1,
-            "H2_theta1": h2_1,
-            "H1_theta2": h1_2,
-            "H2_theta2": h2_2,
-            "H1_delta": h1_d,
-            "H2_delta": h2_d,
-            "mean_omega1": float(np.mean(result.omega1[keep])),
-            "mean_omega2": float(np.mean(result.omega2[keep])),
-        }
-    )
+    m = s.motor
+    R1, R2 = s.D1 / 2, s.D2 / 2
+    J_bs = s.J_b0 if s.crank_inertia is None else s.crank_inertia.mean
+    rigid = (s.J_es + J_bs * (R1 / R2) ** 2) * m.slip_max * m.omega0 / (2 * m.torque_max)
+    omega_n = belt_mode_frequency(s)
+    belt = 2.0 / (s.gamma * omega_n**2) if s.gamma > 0 else rigid
+    return max(belt, rigid, 5e-3)
 
 
 @dataclass(frozen=True)
@@ -124,14 +96,21 @@ class DirectionCurve:
     ----------
     direction : {"up", "down"}
     values : dict of ndarray
+        Mean of each measure at each frequency (J constant: the periodic orbit's value):
         ``A_theta1, A_theta2`` [rad], ``A_delta`` [m], ``A_K1`` [N/m], harmonic amplitudes
         ``H1_*, H2_*`` at ω_f and 2ω_f, mean pulley speeds [rad/s].
+    minimum, maximum : dict of ndarray
+        Envelope of each measure over the inertia cycle (equal to ``values`` where J is
+        constant) [unit of the measure].
+    scatter : dict of ndarray
+        How far each mean can be off (convergence error or block scatter) [unit].
     converged : ndarray of bool
-        The once-per-window amplitudes settled to ``rtol`` before the window cap.
+        The point reached its steady state (periodic) or a settled mean (quasi-periodic).
     windows : ndarray of int
-        Measurement windows used at each frequency [-].
+        Load periods measured at each frequency (summed over the frozen-J samples) [-].
     jumps : dict of tuple of Jump
-        Jumps detected in each measure.
+        Jumps of each measure by :func:`bds_model.jumps.sweep_verdict` (they border a
+        significant hysteresis band).
     failed_at : float or None
         Frequency where the run failed (sliding failure or blow-up) [rad/s]; later points NaN.
     stable : ndarray of bool or None
@@ -144,9 +123,12 @@ class DirectionCurve:
 
     direction: str
     values: dict
+    minimum: dict
+    maximum: dict
+    scatter: dict
     converged: np.ndarray
     windows: np.ndarray
-    jumps: dict
+    jumps: dict = field(default_factory=dict)
     failed_at: float | None = None
     stable: np.ndarray | None = None
     max_multiplier: np.ndarray | None = None
@@ -155,14 +137,24 @@ class DirectionCurve:
 
 @dataclass(frozen=True)
 class AmplitudeFrequencyCurve:
-    """Result of :func:`amplitude_frequency` (SI units; see ``units``)."""
+    """Result of :func:`amplitude_frequency` (SI units; see ``units``).
+
+    ``inertia`` says how the points were measured (``constant``, ``frozen``, ``direct``; see the
+    module docstring); ``hysteresis`` holds the significant bands per measure, ``shared_steps``
+    the steep steps both sweeps take at the same place (no jump), ``largest_difference`` the
+    largest relative up/down difference per measure over the converged points [-].
+    """
 
     variable: str
     frequencies: np.ndarray
     fidelity: str
     scenario: Scenario
     curves: dict
+    inertia: str = "constant"
+    j_samples: int = 1
     hysteresis: dict = field(default_factory=dict)
+    shared_steps: dict = field(default_factory=dict)
+    largest_difference: dict = field(default_factory=dict)
     warnings: tuple[str, ...] = ()
     units: dict = field(default_factory=lambda: dict(UNITS))
 
@@ -176,17 +168,28 @@ class AmplitudeFrequencyCurve:
         def clean(values):
             return [None if not np.isfinite(v) else float(v) for v in values]
 
+        def cleaned(d):
+            return {k: clean(v) for k, v in d.items()}
+
+        def number(v):
+            return None if v is None or not math.isfinite(v) else float(v)
+
         return {
             "variable": self.variable,
             "frequencies": [float(f) for f in self.frequencies],
             "fidelity": self.fidelity,
             "scenario": self.scenario.to_params(),
+            "inertia": self.inertia,
+            "j_samples": self.j_samples,
             "units": self.units,
             "warnings": list(self.warnings),
             "ok": self.ok,
             "curves": {
                 d: {
-                    "values": {k: clean(v) for k, v in c.values.items()},
+                    "values": cleaned(c.values),
+                    "minimum": cleaned(c.minimum),
+                    "maximum": cleaned(c.maximum),
+                    "scatter": cleaned(c.scatter),
                     "converged": [bool(x) for x in c.converged],
                     "windows": [int(x) for x in c.windows],
                     "jumps": {k: [asdict(j) for j in js] for k, js in c.jumps.items()},
@@ -198,106 +201,185 @@ class AmplitudeFrequencyCurve:
                 for d, c in self.curves.items()
             },
             "hysteresis": {k: [asdict(b) for b in bands] for k, bands in self.hysteresis.items()},
+            "shared_steps": {
+                k: {d: [asdict(j) for j in js] for d, js in by_direction.items()}
+                for k, by_direction in self.shared_steps.items()
+            },
+            "largest_difference": {k: number(v) for k, v in self.largest_difference.items()},
         }
 
 
-def _inertia_varies(s: Scenario) -> bool:
-    return s.crank_inertia is None and s.J_b1 > 0 and s.omega_J > 0
+def inertia_varies(s: Scenario) -> bool:
+    """J_bs changes with θ2: paper form with J_b1 > 0 and ω_J > 0, or a crank-angle inertia."""
+    if s.crank_inertia is not None:
+        return any(c or v for c, v in zip(s.crank_inertia.cos, s.crank_inertia.sin, strict=True))
+    return s.J_b1 > 0 and s.omega_J > 0
 
 
-# Where J varies the window spans this many inertia periods estimated from the driven speed at
-# its start: enough for the ±2 % speed wobble that J itself causes.
-INERTIA_WINDOW_MARGIN = 1.06
+def inertia_period(s: Scenario, omega2: float) -> float:
+    """Time of one period of J_bs(θ2) at driven speed ``omega2`` [rad/s] → [s]."""
+    per_rad = s.k_J if s.crank_inertia is None else 1.0 / s.i_box
+    return 2 * math.pi / (per_rad * max(omega2, 1e-9))
 
 
-def measurement_window(s: Scenario, min_time: float = 0.0, omega2: float | None = None) -> float:
-    """Simulated time per measurement window [s].
+def frozen_inertia(s: Scenario, phase: float, omega2: float) -> Scenario:
+    """The drive with J_bs frozen at inertia phase ``phase`` [rad] (J constant, J' as a torque).
 
-    Whole load periods, at least ``min_time``; where J varies, a little more than one inertia
-    period at the driven speed ``omega2`` [rad/s] (default Ω_ref); the window is then cut to
-    exactly one period of J in θ2 (:func:`_inertia_period_end`).
+    Paper form: J = J_b0 + J_b1 sin(x), x = k_J θ2 + φ_J; crank form: J = J(θc). The term
+    −½ J'(θ2) ω2² of Eq. 1 becomes the constant driven-pulley torque ½ J' ω2² at the driven speed
+    ``omega2`` [rad/s], carried as a crank-torque offset i_box·½ J' ω2² (exact where η_box = 1,
+    as in `paper` fidelity).
     """
-    load_period = 2 * math.pi / s.omega_f
-    if _inertia_varies(s):
-        speed = s.omega_ref if omega2 is None or omega2 <= 0 else omega2
-        inertia_period = 2 * math.pi / (s.k_J * speed)
-        return math.ceil(INERTIA_WINDOW_MARGIN * inertia_period / load_period) * load_period
-    return math.ceil(min_time / load_period - 1e-9) * load_period
+    if s.crank_inertia is None:
+        J = s.J_b0 + s.J_b1 * math.sin(phase)
+        slope = s.J_b1 * s.k_J * math.cos(phase)  # dJ/dθ2 [kg·m²/rad]
+    else:
+        J = float(s.crank_inertia(phase))
+        slope = float(s.crank_inertia.derivative(phase)) / s.i_box
+    offset = s.i_box * 0.5 * slope * omega2**2
+    return s.replace(J_b0=J, J_b1=0.0, crank_inertia=None, M0=s.M0 + offset)
 
 
-def _inertia_period_end(s: Scenario, r: SimulationResult) -> int | None:
-    """Index of the last sample of exactly one period of J_bs(θ2) from the window's start.
+def _envelope(samples: np.ndarray) -> tuple[float, float, float]:
+    """Mean, min and max over the cycle of a function sampled at uniform phases.
 
-    None when the window fell short of a whole period (the driven pulley ran slower than
-    estimated): the next window, sized from this one's mean speed, covers it.
+    Trigonometric interpolation through the samples (the Nyquist term halved for an even
+    count), evaluated at ENVELOPE_SAMPLES phases; the envelope also holds every sample.
     """
-    x = s.k_J * r.theta2
-    end = int(np.searchsorted(x, x[0] + 2 * math.pi))
-    return end if end < x.size else None
+    k = samples.size
+    if k == 1:
+        v = float(samples[0])
+        return v, v, v
+    coefficients = np.fft.rfft(samples)
+    if k % 2 == 0:
+        coefficients[-1] *= 0.5
+    fine = np.fft.irfft(coefficients, n=max(ENVELOPE_SAMPLES, 2 * k)) * (
+        max(ENVELOPE_SAMPLES, 2 * k) / k
+    )
+    low = min(float(fine.min()), float(samples.min()))
+    high = max(float(fine.max()), float(samples.max()))
+    return float(samples.mean()), low, high
 
 
-def _rebase(s: Scenario, state: np.ndarray) -> tuple[Scenario, np.ndarray]:
-    """Move θ2 back to 0, shifting the inertia phase so J_bs(θ2) is unchanged."""
-    state = state.copy()
-    theta2 = state[dyn.I_THETA2]
-    state[dyn.I_THETA2] = 0.0
-    phi = math.remainder(s.k_J * theta2 + s.phi_J, 2 * math.pi)
-    return s.replace(phi_J=phi), state
+@dataclass(frozen=True)
+class _Point:
+    """Measures at one frequency: mean, envelope, scatter (arrays over kernel.MEASURE_NAMES)."""
+
+    mean: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    scatter: np.ndarray
+    converged: bool
+    windows: int
+    ok: bool = True
 
 
-@dataclass
-class _Stepper:
-    """Carries state and load phase from one frequency to the next."""
+def _failed_point() -> _Point:
+    nan = np.full(kernel.N_MEAS, np.nan)
+    return _Point(nan, nan, nan, nan, False, 0, ok=False)
 
-    fidelity: str
-    dt: float | None
-    state: np.ndarray | None = None
-    phase: float = 0.0
-    method: str = "rk4"
-    ivp_rtol: float = 1e-8
 
-    def run(
-        self, s: Scenario, duration: float, record: bool, align: bool = False
-    ) -> SimulationResult:
-        """Simulate ``duration`` [s] on from the carried state.
+class _Driver:
+    """Measures one drive at one frequency from a carried state (J as the scenario has it)."""
 
-        With ``align`` the run is stretched to end at load phase 0 (mod 2π), so measurement
-        windows that follow sample the same load phases in up and down sweeps: a cusp (K1 at
-        Fe = 0) sampled at other phases would otherwise read as a false hysteresis.
-        """
-        load_period = 2 * math.pi / s.omega_f
-        dt_max = self.dt if self.dt is not None else min(1e-3, load_period / 80)
-        if align:
-            end_phase = self.phase + s.omega_f * duration
-            duration += ((-end_phase) % (2 * math.pi)) / s.omega_f
-            steps = max(1, math.ceil(duration / dt_max))
-            dt = duration / steps
-        else:
-            # a whole number of steps per load period, so windows of whole periods sample alike
-            dt = load_period / math.ceil(load_period / dt_max - 1e-9)
-            steps = max(1, round(duration / dt))
-        r = simulate(
-            s,
-            steps * dt,
-            dt=dt,
-            fidelity=self.fidelity,
-            state0=self.state,
-            load_phase0=self.phase,
-            n_out=steps + 1 if record else 2,
-            method=self.method,
-            rtol=self.ivp_rtol,
-            atol=self.ivp_rtol * 1e-3,
+    def __init__(self, fidelity: str, dt: float | None):
+        self.fidelity = fidelity
+        self.dt = dt
+        self.state: np.ndarray | None = None
+        self.inertia_phase = 0.0  # x = κ θ2 + x0 at the carried state's θ2 = 0 [rad]
+        self.kappa = 0.0  # κ of the last run [1/rad]
+
+    def _steps(self, s: Scenario) -> int:
+        period = 2 * math.pi / s.omega_f
+        dt_max = self.dt if self.dt is not None else min(1e-3, period / 80)
+        steps = max(8, math.ceil(period / dt_max - 1e-9))
+        check_time_step(s, period / steps)
+        return steps
+
+    def _vector(self, s: Scenario):
+        p, load_table, j_table = parameter_vector(s, self.fidelity, 0.0)
+        if self.state is None:
+            self.state = operating_point(s, self.fidelity)
+            self.inertia_phase = p[dyn.P_J_X0]
+        else:  # θ2 back to 0 with the inertia phase carried on, so J_bs is continuous
+            x = self.inertia_phase + self.kappa * self.state[dyn.I_THETA2]
+            self.inertia_phase = math.remainder(x, 2 * math.pi)
+            self.state[dyn.I_THETA2] = 0.0
+        p[dyn.P_J_X0] = self.inertia_phase
+        self.kappa = p[dyn.P_J_KAPPA]
+        self.state[dyn.I_E_MOTOR :] = 0.0  # energy quadratures are not needed here
+        return p, load_table, j_table
+
+    def periodic(self, s: Scenario, rtol: float, max_time: float) -> _Point:
+        """Integrate whole periods until the amplitudes converge (J constant)."""
+        first = self.state is None
+        steps = self._steps(s)
+        p, load_table, j_table = self._vector(s)
+        period = 2 * math.pi / s.omega_f
+        periods = max(4, math.ceil(max_time * (FIRST_POINT_FACTOR if first else 1) / period))
+        out = np.empty((periods, kernel.N_MEAS))
+        status, measured, converged, error = kernel.run_periods(
+            self.state, steps, periods, p, load_table, j_table, rtol, 3, 0, out
         )
-        self.state = r.final_state
-        self.phase = math.remainder(r.final_load_phase, 2 * math.pi)
-        return r
+        if status != dyn.STATUS_OK or measured == 0:
+            return _failed_point()
+        last = out[measured - 1]
+        scatter = np.abs(last) * (error if math.isfinite(error) else 1.0)
+        return _Point(last.copy(), last.copy(), last.copy(), scatter, bool(converged), measured)
+
+    def quasi_periodic(self, s: Scenario, j_periods: float, mean_rtol: float) -> _Point:
+        """Settle, then measure every load period over ``j_periods`` inertia periods."""
+        first = self.state is None
+        steps = self._steps(s)
+        p, load_table, j_table = self._vector(s)
+        period = 2 * math.pi / s.omega_f
+        settle = SETTLE_DECAYS * decay_time(s) * (FIRST_POINT_FACTOR if first else 1)
+        settle_periods = math.ceil(settle / period)
+        span = j_periods * inertia_period(s, float(self.state[dyn.I_OMEGA2]))
+        windows = max(MIN_WINDOWS, BLOCKS * math.ceil(span / period / BLOCKS))
+        out = np.empty((windows, kernel.N_MEAS))
+        status, measured, _, _ = kernel.run_periods(
+            self.state, steps, settle_periods + windows, p, load_table, j_table, 0.0, 0,
+            settle_periods, out,
+        )  # fmt: skip
+        if status != dyn.STATUS_OK or measured < windows:
+            return _failed_point()
+        mean = out.mean(axis=0)
+        blocks = out[: BLOCKS * (windows // BLOCKS)].reshape(BLOCKS, -1, kernel.N_MEAS)
+        scatter = np.max(np.abs(blocks.mean(axis=1) - mean), axis=0)
+        scale = np.maximum(np.abs(mean[: kernel.N_CONVERGENCE]), 1e-300)
+        converged = bool(np.all(scatter[: kernel.N_CONVERGENCE] <= mean_rtol * scale))
+        return _Point(mean, out.min(axis=0), out.max(axis=0), scatter, converged, windows)
 
 
-def _at_frequency(base: Scenario, variable: str, value: float, state):
-    s = base.replace(**{variable: float(value)})
-    if state is not None:
-        s, state = _rebase(s, state)
-    return s, state
+class _FrozenDriver:
+    """One periodic driver per inertia phase; the point is their mean and envelope."""
+
+    def __init__(self, fidelity: str, dt: float | None, samples: int):
+        self.phases = 2 * math.pi * np.arange(samples) / samples
+        self.drivers = [_Driver(fidelity, dt) for _ in range(samples)]
+        self.omega2: list[float | None] = [None] * samples
+
+    @property
+    def state(self):
+        return self.drivers[0].state
+
+    def periodic(self, s: Scenario, rtol: float, max_time: float) -> _Point:
+        results = []
+        for k, (phase, driver) in enumerate(zip(self.phases, self.drivers, strict=True)):
+            if self.omega2[k] is None:  # the quasi-static speed of the unfrozen drive
+                self.omega2[k] = float(operating_point(s, driver.fidelity)[dyn.I_OMEGA2])
+            point = driver.periodic(frozen_inertia(s, phase, self.omega2[k]), rtol, max_time)
+            if not point.ok:
+                return point
+            self.omega2[k] = float(point.mean[kernel.MEASURE_NAMES.index("mean_omega2")])
+            results.append(point)
+        means = np.array([r.mean for r in results])
+        stats = np.array([_envelope(means[:, j]) for j in range(kernel.N_MEAS)])
+        scatter = np.max([r.scatter for r in results], axis=0)
+        converged = all(r.converged for r in results)
+        windows = sum(r.windows for r in results)
+        return _Point(stats[:, 0], stats[:, 1], stats[:, 2], scatter, converged, windows)
 
 
 def floquet_at(s: Scenario, state: np.ndarray, fidelity: str):
@@ -320,71 +402,50 @@ def floquet_at(s: Scenario, state: np.ndarray, fidelity: str):
     )
 
 
-def curve_jumps(grid: np.ndarray, y: np.ndarray, sweep: str, min_fraction=JUMP_MIN_FRACTION):
-    """Jumps of a swept curve (NaNs skipped) that are also >= min_fraction of its peak."""
-    finite = np.isfinite(y)
-    if finite.sum() < 3:
-        return ()
-    floor = min_fraction * float(np.max(np.abs(y[finite])))
-    return detect_jumps(grid[finite], y[finite], sweep=sweep, abs_threshold=floor)
+@dataclass(frozen=True)
+class _Plan:
+    """How every point of a sweep is measured."""
+
+    mode: str  # "constant", "frozen" or "direct"
+    rtol: float
+    max_time: float
+    j_periods: float
+    mean_rtol: float
+    j_samples: int
 
 
-def _sweep_direction(
-    base,
-    variable,
-    grid,
-    direction,
-    stepper,
-    settle_time,
-    rtol,
-    max_windows,
-    min_window,
-    progress,
-    floquet=False,
-):
+def _measure(driver, s: Scenario, plan: _Plan) -> _Point:
+    if plan.mode == "direct":
+        return driver.quasi_periodic(s, plan.j_periods, plan.mean_rtol)
+    return driver.periodic(s, plan.rtol, plan.max_time)
+
+
+def _sweep_direction(base, variable, grid, direction, driver, plan, progress, floquet):
     n = grid.size
-    multipliers = []
     order = range(n) if direction == "up" else range(n - 1, -1, -1)
-    values = {k: np.full(n, np.nan) for k in UNITS}
+    stats = {key: np.full((n, kernel.N_MEAS), np.nan) for key in ("mean", "low", "high", "scat")}
     converged = np.zeros(n, bool)
     windows = np.zeros(n, int)
+    multipliers = []
     failed_at = None
     for done, i in enumerate(order):
         progress.step(done, n, f"{direction} sweep: {variable} = {grid[i]:.4g} rad/s")
-        s, stepper.state = _at_frequency(base, variable, grid[i], stepper.state)
-        first = stepper.state is None
-        r = stepper.run(s, settle_time * (4 if first else 1), record=False, align=True)
-        window = measurement_window(s, min_window, float(r.omega2[-1]))
-        previous = None
-        for w in range(1, max_windows + 1):
-            if not r.ok:
-                break
-            phase0 = stepper.phase
-            r = stepper.run(s, window, record=True)
-            if not r.ok:
-                break
-            if _inertia_varies(s):
-                end = _inertia_period_end(s, r)
-                window = measurement_window(s, min_window, float(np.mean(r.omega2)))
-                if end is None and w < max_windows:
-                    continue  # short of a whole J period: measure the next, resized window
-            else:
-                end = None
-            current = window_amplitudes(r, phase0, end)
-            windows[i] = w
-            if current.change_from(previous) < rtol:
-                converged[i] = True
-                break
-            previous = current
-        if not r.ok:
+        s = base.replace(**{variable: float(grid[i])})
+        point = _measure(driver, s, plan)
+        if not point.ok:
             failed_at = float(grid[i])
             break
-        for k, v in current.values.items():
-            values[k][i] = v
+        measured = (point.mean, point.low, point.high, point.scatter)
+        for key, values in zip(stats, measured, strict=True):
+            stats[key][i] = values
+        converged[i], windows[i] = point.converged, point.windows
         if floquet:
-            multipliers.append((i, floquet_at(s, stepper.state, stepper.fidelity).multipliers))
+            multipliers.append((i, floquet_at(s, driver.state, driver.fidelity).multipliers))
     progress.report(1.0, f"{direction} sweep done")
-    jumps = {k: curve_jumps(grid, values[k], direction) for k in MEASURES}
+    by_name = {
+        key: {name: stats[key][:, j] for j, name in enumerate(kernel.MEASURE_NAMES)}
+        for key in stats
+    }
     stable = max_mult = None
     bifurcations = ()
     if floquet and multipliers:
@@ -398,8 +459,61 @@ def _sweep_direction(
             [grid[i] for i, _ in ordered], np.array([mu for _, mu in ordered])
         )
     return DirectionCurve(
-        direction, values, converged, windows, jumps, failed_at, stable, max_mult, bifurcations
+        direction,
+        by_name["mean"],
+        by_name["low"],
+        by_name["high"],
+        by_name["scat"],
+        converged,
+        windows,
+        failed_at=failed_at,
+        stable=stable,
+        max_multiplier=max_mult,
+        bifurcations=bifurcations,
     )
+
+
+def _plan(scenario, variable, inertia, rtol, max_time, j_periods, mean_rtol, j_samples) -> _Plan:
+    if inertia not in INERTIA_MODES:
+        raise ValueError(f"inertia = {inertia!r} is not one of {list(INERTIA_MODES)}")
+    varies = inertia_varies(scenario) or variable == "omega_J"
+    if not varies:
+        mode = "constant"
+    elif inertia == "auto":
+        mode = "direct" if variable == "omega_J" else "frozen"
+    else:
+        mode = inertia
+    if mode == "frozen" and variable == "omega_J":
+        raise ValueError(
+            "inertia='frozen' assumes J varies slowly against the load; an omega_J sweep varies "
+            "J itself: use inertia='direct'"
+        )
+    samples = j_samples if mode == "frozen" else 1
+    if samples < 2 and mode == "frozen":
+        raise ValueError(f"j_samples = {j_samples} is outside the allowed range [2, 64]")
+    return _Plan(mode, rtol, max_time, j_periods, mean_rtol, samples)
+
+
+def _validate(scenario, variable, directions, frequencies, floquet, plan_mode) -> np.ndarray:
+    if variable not in VARIABLES:
+        raise ValueError(f"variable = {variable!r} is not one of {list(VARIABLES)}")
+    if scenario.crank_load is not None:
+        raise ValueError(
+            "amplitude-frequency sweeps need the synthetic Eq. 22 load; this scenario has a "
+            "crank-angle load (a card well: see bds_model.card_studies.pumping_speed_sweep)"
+        )
+    if variable == "omega_J" and scenario.crank_inertia is not None:
+        raise ValueError("an omega_J sweep needs the paper-form inertia, not crank_inertia")
+    if not directions or any(d not in DIRECTIONS for d in directions):
+        raise ValueError(f"directions = {directions!r} must be a non-empty list of 'up'/'down'")
+    grid = validate_frequencies(frequencies, name="frequencies")
+    if grid.size > MAX_FREQUENCIES:
+        raise ValueError(f"{grid.size} frequencies requested; at most {MAX_FREQUENCIES} per curve")
+    if floquet and plan_mode != "constant":
+        raise ValueError(
+            "floquet=True needs a time-periodic system: constant J (J_b1 = 0) and an omega_f sweep"
+        )
+    return grid
 
 
 def amplitude_frequency(
@@ -410,14 +524,13 @@ def amplitude_frequency(
     directions=DIRECTIONS,
     fidelity: str = "paper",
     dt: float | None = None,
-    settle_time: float = 0.5,
-    min_window: float = 0.2,
     rtol: float = 1e-6,
-    max_windows: int = 8,
-    hysteresis_rtol: float = 1e-3,
+    max_time: float = 3.0,
+    inertia: str = "auto",
+    j_samples: int = 8,
+    j_periods: float = 30.0,
+    mean_rtol: float = 1e-2,
     floquet: bool = False,
-    method: str = "rk4",
-    ivp_rtol: float = 1e-8,
     progress=None,
     cancel=None,
 ) -> AmplitudeFrequencyCurve:
@@ -435,75 +548,65 @@ def amplitude_frequency(
         Sweeps to run, in order; each continues from the previous one's end state.
     fidelity : {"paper", "extended"}
     dt : float, optional
-        RK4 step [s]; default min(1 ms, T_f/80) at each frequency.
-    settle_time : float
-        Time simulated after each frequency step before measuring [s] (4x at the first one).
-    min_window : float
-        Shortest measurement window, rounded up to whole load periods [s].
+        Largest RK4 step [s]; default min(1 ms, T_f/80); rounded down to a whole number of
+        steps per load period.
     rtol : float
-        Relative change of the window amplitudes that counts as steady state [-].
-    max_windows : int
-        Measurement windows per frequency before giving up (flagged as not converged).
-    hysteresis_rtol : float
-        Relative up/down difference that counts as hysteresis [-].
+        Relative change (and estimated transient tail) of the amplitudes that counts as a
+        periodic steady state [-].
+    max_time : float
+        Simulated time per periodic point before giving up (flagged as not converged) [s]
+        (4x at the first point, which starts from the quasi-static state).
+    inertia : {"auto", "frozen", "direct"}
+        How a varying J is handled (module docstring); ``auto``: frozen for ω_f sweeps,
+        direct for ω_J sweeps.
+    j_samples : int
+        Inertia phases of the frozen-J envelope [-].
+    j_periods : float
+        Inertia periods measured per point in direct mode [-].
+    mean_rtol : float
+        Direct mode: block scatter of the mean, relative to it, that counts as settled [-].
     floquet : bool
         Also shoot the periodic orbit at every point and report its Floquet stability
         (synthetic load with constant J, no gross slip).
-    method : {"rk4", "dop853"}
-        Integrator (DOP853 is the accuracy reference and the benchmark's comparison).
-    ivp_rtol : float
-        DOP853 relative tolerance [-].
     progress : callable(fraction, message), optional
     cancel : callable() -> bool, optional
         Polled between frequency steps; True raises :class:`bds_model.progress.Cancelled`.
 
     Notes
     -----
-    MODEL.md §9. Where J varies (paper form, ω_J > 0) the window is whole load periods spanning
-    one inertia period, so the response is only nearly periodic per window; the amplitudes
-    then settle to the drift between J and load phases, and ``rtol`` should be looser (1e-3).
+    MODEL.md §9. Amplitudes per load period by :func:`bds_model.sweep_kernel.period_measures`;
+    hysteresis and jumps by :func:`bds_model.jumps.sweep_verdict`.
     """
-    if variable not in VARIABLES:
-        raise ValueError(f"variable = {variable!r} is not one of {list(VARIABLES)}")
-    if scenario.crank_load is not None:
-        raise ValueError(
-            "amplitude-frequency sweeps need the synthetic Eq. 22 load; this scenario has a "
-            "crank-angle load"
-        )
-    if variable == "omega_J" and scenario.crank_inertia is not None:
-        raise ValueError("an omega_J sweep needs the paper-form inertia, not crank_inertia")
     directions = tuple(directions)
-    if not directions or any(d not in DIRECTIONS for d in directions):
-        raise ValueError(f"directions = {directions!r} must be a non-empty list of 'up'/'down'")
-    grid = validate_frequencies(frequencies, name="frequencies")
-    if grid.size > 1000:
-        raise ValueError(f"{grid.size} frequencies requested; at most 1000 per curve")
-    if floquet and (_inertia_varies(scenario) or variable == "omega_J"):
-        raise ValueError(
-            "floquet=True needs a time-periodic system: constant J (J_b1 = 0) and an omega_f sweep"
-        )
-    stepper = _Stepper(fidelity, dt, method=method, ivp_rtol=ivp_rtol)
+    plan = _plan(scenario, variable, inertia, rtol, max_time, j_periods, mean_rtol, j_samples)
+    grid = _validate(scenario, variable, directions, frequencies, floquet, plan.mode)
+    if plan.mode == "frozen":
+        driver = _FrozenDriver(fidelity, dt, plan.j_samples)
+    else:
+        driver = _Driver(fidelity, dt)
     tracker = Progress(progress, cancel)
     curves = {}
     for k, direction in enumerate(directions):
         part = tracker.part(k / len(directions), 1 / len(directions))
         curves[direction] = _sweep_direction(
-            scenario,
-            variable,
-            grid,
-            direction,
-            stepper,
-            settle_time,
-            rtol,
-            max_windows,
-            min_window,
-            part,
-            floquet,
+            scenario, variable, grid, direction, driver, plan, part, floquet
         )
-    return _finish(scenario, variable, grid, fidelity, curves, hysteresis_rtol)
+    return _finish(scenario, variable, grid, fidelity, curves, plan)
 
 
-def _finish(scenario, variable, grid, fidelity, curves, hysteresis_rtol):
+def _verdicts(grid, curves) -> dict[str, SweepVerdict]:
+    return {
+        k: sweep_verdict(
+            grid,
+            {d: c.values[k] for d, c in curves.items()},
+            scatter={d: c.scatter[k] for d, c in curves.items()},
+            converged={d: c.converged for d, c in curves.items()},
+        )
+        for k in MEASURES
+    }
+
+
+def _finish(scenario, variable, grid, fidelity, curves, plan: _Plan):
     warnings = []
     for c in curves.values():
         if c.failed_at is not None:
@@ -513,25 +616,40 @@ def _finish(scenario, variable, grid, fidelity, curves, hysteresis_rtol):
             )
         unconverged = grid[~c.converged & np.isfinite(c.values["A_theta2"])]
         if unconverged.size:
+            what = (
+                "the mean did not settle over the measured inertia periods"
+                if plan.mode == "direct"
+                else "steady state not reached within the time cap"
+            )
             warnings.append(
-                f"{c.direction} sweep: steady state not reached within the window cap at "
-                f"{unconverged.size} frequencies (first {unconverged[0]:g} rad/s)"
+                f"{c.direction} sweep: {what} at {unconverged.size} frequencies "
+                f"(first {unconverged[0]:g} rad/s); they are marked and never count as hysteresis"
             )
-    bands: dict[str, tuple[HysteresisBand, ...]] = {}
-    if "up" in curves and "down" in curves:
-        for k in MEASURES:
-            up, down = curves["up"].values[k], curves["down"].values[k]
-            both = np.isfinite(up) & np.isfinite(down)
-            bands[k] = (
-                hysteresis_bands(grid[both], up[both], down[both], rtol=hysteresis_rtol)
-                if both.any()
-                else ()
-            )
+    verdicts = _verdicts(grid, curves)
+    curves = {
+        d: dataclasses.replace(c, jumps={k: v.jumps.get(d, ()) for k, v in verdicts.items()})
+        for d, c in curves.items()
+    }
     return AmplitudeFrequencyCurve(
-        variable, grid, fidelity, scenario, curves, bands, tuple(warnings)
+        variable,
+        grid,
+        fidelity,
+        scenario,
+        curves,
+        inertia=plan.mode,
+        j_samples=plan.j_samples,
+        hysteresis={k: v.hysteresis for k, v in verdicts.items()},
+        shared_steps={k: v.shared_steps for k, v in verdicts.items()},
+        largest_difference={k: v.largest_difference for k, v in verdicts.items()},
+        warnings=tuple(warnings),
     )
 
 
 def jumps_summary(curve: AmplitudeFrequencyCurve) -> list[Jump]:
     """All jumps of all measures and directions, flattened."""
     return [j for c in curve.curves.values() for js in c.jumps.values() for j in js]
+
+
+def hysteresis_summary(curve: AmplitudeFrequencyCurve) -> list[HysteresisBand]:
+    """All significant hysteresis bands of all measures, flattened."""
+    return [b for bands in curve.hysteresis.values() for b in bands]
