@@ -11,7 +11,14 @@ import math
 import numpy as np
 import pytest
 
-from bds_model.jumps import Jump, detect_jumps, hysteresis_bands, validate_frequencies
+from bds_model.jumps import (
+    Jump,
+    detect_jumps,
+    hysteresis_bands,
+    significant_hysteresis,
+    sweep_verdict,
+    validate_frequencies,
+)
 
 C, K, BETA, F = 0.1, 1.0, 0.2, 0.3
 
@@ -170,3 +177,61 @@ def test_detectors_reject_bad_requests():
         hysteresis_bands([2.0, 1.0], [1.0, 1.0], [1.0, 1.0])
     with pytest.raises(ValueError, match="down must have one value per frequency"):
         hysteresis_bands([1.0, 2.0], [1.0, 1.0], [1.0])
+
+
+# ----------------------------------------------------------------------------- the one rule
+
+
+def test_verdict_finds_the_duffing_hysteresis_and_the_jumps_that_bound_it():
+    omega = np.round(np.arange(0.8, 1.6 + 1e-9, 0.02), 10)
+    up, down, multivalued = duffing_sweeps(omega)
+    verdict = sweep_verdict(omega, {"up": up, "down": down})
+    (band,) = verdict.hysteresis
+    assert band.frequency_low == pytest.approx(omega[multivalued][0])
+    assert band.frequency_high == pytest.approx(omega[multivalued][-1])
+    assert band.relative_difference == pytest.approx(np.max((up - down) / up))
+    (up_jump,) = verdict.jumps["up"]
+    (down_jump,) = verdict.jumps["down"]
+    assert up_jump.direction == "down" and down_jump.direction == "up"
+    assert verdict.has_hysteresis and verdict.has_jumps
+    assert verdict.shared_steps == {"up": (), "down": ()}
+
+
+def test_a_step_both_sweeps_share_is_not_a_jump():
+    omega = np.linspace(1.0, 2.0, 21)
+    curve = 1.0 + np.where(omega > 1.52, -0.6, 0.0)  # a drop at the same place both ways
+    verdict = sweep_verdict(omega, {"up": curve, "down": curve * (1 + 1e-3)})
+    assert verdict.hysteresis == () and not verdict.has_jumps
+    assert len(verdict.shared_steps["up"]) == len(verdict.shared_steps["down"]) == 1
+    assert verdict.largest_difference == pytest.approx(1e-3 / (1 + 1e-3))
+    # one sweep alone never shows hysteresis or a jump
+    alone = sweep_verdict(omega, {"up": curve})
+    assert alone.hysteresis == () and alone.jumps == {"up": ()}
+    assert math.isnan(alone.largest_difference)
+
+
+def test_a_difference_counts_only_beyond_5_percent_and_3x_scatter_at_converged_points():
+    omega = np.linspace(1.0, 2.0, 11)
+    up = np.ones(11)
+    down = up.copy()
+    down[3] = 0.96  # 4 %: below the 5 % threshold
+    down[5] = 0.90  # 10 %, scatter 0.02 + 0.02: 0.1 < 3 x 0.04 = 0.12, within the noise
+    down[7] = 0.90  # 10 %, scatter 0.01 + 0.01: a real difference
+    down[9] = 0.80  # 20 %, but the down point did not converge
+    scatter = np.zeros(11)
+    scatter[5], scatter[7] = 0.02, 0.01
+    converged = np.ones(11, bool)
+    converged[9] = False
+    bands = significant_hysteresis(
+        omega, up, down, up_scatter=scatter, down_scatter=scatter, down_converged=converged
+    )
+    assert [(b.frequency_low, b.n_points) for b in bands] == [(pytest.approx(1.7), 1)]
+    assert bands[0].relative_difference == pytest.approx(0.1)
+    # NaN points (a failed sweep) are skipped, not compared
+    down[7] = np.nan
+    kept = dict(up_scatter=scatter, down_scatter=scatter, down_converged=converged)
+    assert significant_hysteresis(omega, up, down, **kept) == ()
+    with pytest.raises(ValueError, match="up_scatter must have one value per frequency"):
+        significant_hysteresis(omega, up, down, up_scatter=[0.0])
+    with pytest.raises(ValueError, match="unknown sweep"):
+        sweep_verdict(omega, {"sideways": up})

@@ -11,7 +11,7 @@ import numba
 import numpy as np
 import pytest
 
-from bds_model.jumps import detect_jumps, hysteresis_bands
+from bds_model.jumps import detect_jumps, hysteresis_bands, sweep_verdict
 from bds_model.periodic import (
     continue_periodic_branch,
     detect_bifurcations,
@@ -245,6 +245,25 @@ def test_folds_lie_inside_the_brute_force_jump_intervals(branch, sweeps):
     (band,) = hysteresis_bands(omega, up.amplitude, down.amplitude[::-1], rtol=1e-3)
     assert lower.parameter < band.frequency_low <= lower.parameter + 0.02 + 1e-9
     assert upper.parameter - 0.02 - 1e-9 <= band.frequency_high < upper.parameter
+
+
+def test_simulated_duffing_hysteresis_passes_the_projects_detection_rule(branch, sweeps):
+    # The same rule as every amplitude-frequency chart (bds_model.jumps.sweep_verdict): the
+    # brute-force sweeps of a Duffing oscillator with two stable orbits between its folds.
+    omega, up, down = sweeps
+    verdict = sweep_verdict(
+        omega,
+        {"up": up.amplitude, "down": down.amplitude[::-1]},
+        converged={"up": up.settled, "down": down.settled[::-1]},
+    )
+    (band,) = verdict.hysteresis
+    upper, lower = branch.folds
+    assert lower.parameter < band.frequency_low and band.frequency_high < upper.parameter
+    assert band.relative_difference > 0.5  # the resonant orbit against the small one
+    (up_jump,) = verdict.jumps["up"]
+    (down_jump,) = verdict.jumps["down"]
+    assert up_jump.frequency_low < upper.parameter <= up_jump.frequency_high
+    assert down_jump.frequency_low <= lower.parameter < down_jump.frequency_high
 
 
 def test_brute_force_settles_on_the_continuation_branch(branch, sweeps):

@@ -6,6 +6,7 @@ import pytest
 from bds_model import amplitude_frequency, presets
 from bds_model.integrate import belt_mode_frequency
 from bds_model.progress import Cancelled
+from bds_model.sweep import decay_time
 
 GRID = np.linspace(20.0, 240.0, 23)
 
@@ -57,12 +58,52 @@ def test_peak_frequency_scales_with_root_e():
     assert peaks[1] / peaks[0] == pytest.approx(np.sqrt(2), rel=0.03)
 
 
-def test_varying_inertia_sweeps_converge_loosely_and_flag_what_they_cannot():
-    c = amplitude_frequency(presets.load("sec323"), [150.0, 160.0], rtol=2e-3)
-    up = c.curves["up"]
-    assert np.all(np.isfinite(up.values["A_theta2"]))
-    # the J wobble at ω_J = 1 rad/s dominates the driven-pulley angle amplitude
-    assert np.all(up.values["A_theta2"] > 10 * up.values["H1_theta2"])
+@pytest.fixture(scope="module")
+def frozen_and_direct():
+    """sec323 (J varying at ω_J = 1 rad/s) at the belt-mode peak: frozen-J envelope and the
+    direct measurement over 30 J periods (about 210 s of simulated time)."""
+    s = presets.load("sec323")
+    frozen = amplitude_frequency(s, [160.0], directions=("up",))
+    direct = amplitude_frequency(s, [160.0], directions=("up",), inertia="direct")
+    return frozen, direct
+
+
+def test_frozen_inertia_envelope_matches_a_long_direct_run(frozen_and_direct):
+    frozen, direct = frozen_and_direct
+    assert (frozen.inertia, frozen.j_samples, direct.inertia) == ("frozen", 8, "direct")
+    f, d = frozen.curves["up"], direct.curves["up"]
+    assert f.converged[0] and d.converged[0]
+    J_period = 2 * np.pi / (frozen.scenario.k_J * d.values["mean_omega2"][0])
+    assert d.windows[0] * 2 * np.pi / 160.0 >= 30 * J_period  # whole load periods, >= 30 J
+    for key in ("A_theta1", "A_theta2", "A_delta", "A_K1"):
+        # J modulates the amplitude by about ±20 % over its cycle
+        assert d.maximum[key][0] > 1.2 * d.minimum[key][0], key
+        assert f.values[key][0] == pytest.approx(d.values[key][0], rel=5e-3), key
+        assert f.minimum[key][0] == pytest.approx(d.minimum[key][0], rel=2e-2), key
+        assert f.maximum[key][0] == pytest.approx(d.maximum[key][0], rel=2e-2), key
+        # 3 blocks of 10 J periods agree: the direct mean is settled far below the 1 % limit
+        assert d.scatter[key][0] < 1e-3 * d.values[key][0], key
+
+
+def test_frozen_inertia_is_the_default_for_load_sweeps_and_direct_for_inertia_sweeps():
+    s = presets.load("sec323")
+    inertia_sweep = amplitude_frequency(s, [300.0], variable="omega_J", directions=("up",))
+    assert inertia_sweep.inertia == "direct" and inertia_sweep.curves["up"].converged.all()
+    constant = amplitude_frequency(s.replace(J_b1=0.0), [100.0], directions=("up",))
+    assert constant.inertia == "constant" and constant.j_samples == 1
+    c = constant.curves["up"]
+    assert c.minimum["A_delta"][0] == c.values["A_delta"][0] == c.maximum["A_delta"][0]
+    with pytest.raises(ValueError, match="inertia='frozen' assumes J varies slowly"):
+        amplitude_frequency(s, [300.0], variable="omega_J", inertia="frozen")
+    with pytest.raises(ValueError, match="inertia = 'sometimes'"):
+        amplitude_frequency(s, [300.0], inertia="sometimes")
+
+
+def test_decay_time_is_the_belt_mode_damping():
+    s = presets.load("sec323")
+    omega_n = belt_mode_frequency(s)
+    assert decay_time(s) == pytest.approx(2 / (s.gamma * omega_n**2))  # ≈ 0.065 s
+    assert 0.03 < decay_time(s) < 0.1
 
 
 def test_progress_and_cancellation():
