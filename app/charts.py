@@ -67,17 +67,48 @@ def axis_title(label: str, unit: str) -> str:
 
 
 def layout(title: str, x_title: str, y_title: str, **extra) -> dict:
-    """The common layout: titled axes, a legend under the plot, the page's font."""
+    """The common layout: titled axes, a legend under the plot, the page's font.
+
+    The legend is anchored to the bottom of the figure (``yref: container``), so plotly shrinks
+    the plot to make room for it: on a phone, where the legend wraps onto several rows, it never
+    overlaps the x-axis title.
+    """
     return {
         "title": {"text": title, "font": {"size": 15}},
-        "xaxis": {"title": {"text": x_title}, "zeroline": False},
-        "yaxis": {"title": {"text": y_title}, "zeroline": False},
-        "legend": {"orientation": "h", "y": -0.22},
-        "margin": {"t": 50, "r": 30, "l": 70, "b": 80},
+        "xaxis": {"title": {"text": x_title}, "zeroline": False, "automargin": True},
+        "yaxis": {"title": {"text": y_title}, "zeroline": False, "automargin": True},
+        "legend": {"orientation": "h", "yref": "container", "y": 0, "yanchor": "bottom", "x": 0},
+        "margin": {"t": 50, "r": 30, "l": 70, "b": 10},
         "font": {"family": "system-ui, sans-serif", "size": 12},
         "autosize": True,
         **extra,
     }
+
+
+def notes_annotations(lines: Sequence[str], width: int = 46) -> list[dict]:
+    """Short notes above the plot, left-aligned, wrapped at ``width`` characters (plotly does
+    not wrap annotations; a phone shows about 46 characters of 11 px text)."""
+    wrapped = []
+    for line in lines:
+        words, row = line.split(), ""
+        for word in words:
+            if row and len(row) + 1 + len(word) > width:
+                wrapped.append(row)
+                row = word
+            else:
+                row = f"{row} {word}".strip()
+        wrapped.append(row)
+    return [
+        {"text": "<br>".join(wrapped), "xref": "paper", "yref": "paper", "x": 0, "y": 1,
+         "xanchor": "left", "yanchor": "bottom", "yshift": 6, "align": "left",
+         "showarrow": False, "font": {"size": 11, "color": "#555"}}
+    ]  # fmt: skip
+
+
+def notes_margin(annotations: list[dict]) -> int:
+    """Top margin [px] that fits the title and the notes above the plot."""
+    rows = sum(a["text"].count("<br>") + 1 for a in annotations)
+    return 46 + 14 * rows
 
 
 def trace(x: Sequence, y: Sequence, name: str, mode: str = "lines", **extra) -> dict:
@@ -177,7 +208,6 @@ def time_series(payload: dict, span: str = "all") -> dict:
     panels = [p for p in panels if p[1]]
     fig_layout["grid"] = {"rows": len(panels), "columns": 1, "pattern": "coupled",
                           "roworder": "top to bottom"}  # fmt: skip
-    fig_layout["legend"]["y"] = -0.12
     data = []
     for row, (y_title, curves) in enumerate(panels, start=1):
         axis = "" if row == 1 else str(row)
@@ -189,39 +219,109 @@ def time_series(payload: dict, span: str = "all") -> dict:
 
 
 # ---- amplitude-frequency ---------------------------------------------------------------------
+ENVELOPE_FILL = {"up": "rgba(31,111,178,0.16)"}
+INERTIA_NOTES = {
+    "constant": "J constant: periodic orbits",
+    "frozen": "J varies: mean over the J cycle, shaded min–max (frozen-J orbits)",
+    "direct": "J varies: mean of the load periods over ≥ 30 J periods, shaded min–max",
+}
+
+
+def _stability_parts(direction: str, y: list, stable: list, base: dict, style: dict):
+    unstable = {
+        **base,
+        "line": {**style["line"], "dash": "dot", "width": 1},
+        "marker": {**style["marker"], "symbol": "x-thin-open"},
+    }
+    return (
+        (f"{direction} sweep (stable)", masked(y, stable), base),
+        (f"{direction} sweep (unstable)", masked(y, [not v for v in stable]), unstable),
+    )
+
+
+def _envelope_traces(x: list, curve: dict, measure: str, direction: str) -> list[dict]:
+    """The min–max band of one sweep (two traces: the lower edge, then the filled upper)."""
+    low = (curve.get("minimum") or {}).get(measure)
+    high = (curve.get("maximum") or {}).get(measure)
+    if not low or not high or all(a == b for a, b in zip(low, high, strict=True)):
+        return []
+    name = f"J-cycle min–max ({direction})"
+    if direction == "up":  # filled
+        edge = {"color": COLORS[direction], "width": 0}
+        return [
+            trace(x, low, name, line=edge, showlegend=False, hoverinfo="skip", legendgroup=name),
+            trace(x, high, name, line=edge, fill="tonexty", fillcolor=ENVELOPE_FILL[direction],
+                  hoverinfo="skip", legendgroup=name),
+        ]  # fmt: skip
+    # the down envelope as thin dashed edges, so it shows where it leaves the up band
+    edge = {"color": COLORS[direction], "width": 1, "dash": "dot"}
+    return [
+        trace(x, low, name, line=edge, showlegend=False, hoverinfo="skip", legendgroup=name),
+        trace(x, high, name, line=edge, hoverinfo="skip", legendgroup=name),
+    ]
+
+
+def _unconverged_trace(x: list, curves: dict, measure: str) -> list[dict]:
+    """Points that did not settle, of any sweep, marked with an open grey cross."""
+    xs, ys = [], []
+    for curve in curves.values():
+        values = curve["values"].get(measure) or []
+        for f, v, ok in zip(x, values, curve.get("converged") or [], strict=False):
+            if not ok and v is not None:
+                xs.append(f)
+                ys.append(v)
+    if not xs:
+        return []
+    return [
+        trace(xs, ys, "not converged (never counted as hysteresis)", "markers",
+              marker={"symbol": "x-open", "size": 11, "color": "#666"})
+    ]  # fmt: skip
+
+
 def _sweep_traces(result: dict, measure: str, unit: str) -> list[dict]:
     traces = []
     hover = f"%{{x:.3g}} rad/s<br>%{{y:.4g}} {unit}"
+    curves = result.get("curves") or {}
+    x = result["frequencies"]
     for direction, style in SWEEP_STYLES.items():
-        curve = (result.get("curves") or {}).get(direction)
+        curve = curves.get(direction)
         if not curve:
             continue
+        traces += _envelope_traces(x, curve, measure, direction)
         y = curve["values"].get(measure) or []
         base = {"hovertemplate": hover, **style}
         stable = curve.get("stable")
         if isinstance(stable, list):
-            unstable = {
-                **base,
-                "line": {**style["line"], "dash": "dot", "width": 1},
-                "marker": {**style["marker"], "symbol": "x-thin-open"},
-            }
-            parts = (
-                (f"{direction} sweep (stable)", masked(y, stable), base),
-                (f"{direction} sweep (unstable)", masked(y, [not v for v in stable]), unstable),
-            )
+            parts = _stability_parts(direction, y, stable, base, style)
         else:
             parts = ((f"{direction} sweep", y, base),)
         for name, values, extra in parts:
-            traces.append(trace(result["frequencies"], values, name, "lines+markers", **extra))
+            traces.append(trace(x, values, name, "lines+markers", **extra))
         jumps = (curve.get("jumps") or {}).get(measure) or []
         if jumps:
             traces.append(jump_trace(jumps, f"jump ({direction} sweep)", style["line"]["color"]))
-    return traces
+    return traces + _unconverged_trace(x, curves, measure)
+
+
+def sweep_note(result: dict, measure: str) -> str:
+    """What the chart shows about hysteresis and jumps, in words (the rule of bds_model.jumps)."""
+    bands = (result.get("hysteresis") or {}).get(measure) or []
+    curves = result.get("curves") or {}
+    jumps = sum(len((c.get("jumps") or {}).get(measure) or []) for c in curves.values())
+    if bands:
+        return f"{len(bands)} hysteresis band(s), {jumps} jump(s): up and down differ by > 5 %"
+    if len(curves) < 2:
+        return "one sweep direction: no hysteresis test"
+    largest = (result.get("largest_difference") or {}).get(measure)
+    within = f" within {100 * largest:.2g} %" if largest is not None else ""
+    return f"no hysteresis and no jump: up and down sweeps agree{within}"
 
 
 def amplitude_frequency(payload: dict, measure: str = "A_theta1") -> dict:
-    """One amplitude against the swept frequency: up and down sweeps in distinct styles, stable
-    and unstable parts where computed, jumps and hysteresis bands marked."""
+    """One amplitude against the swept frequency: up and down sweeps in distinct styles with
+    their min–max envelope where J varies, stable and unstable parts where computed,
+    unconverged points marked, significant hysteresis bands shaded and the jumps that bound
+    them; a note says what the detection rule found."""
     title, y_title = MEASURES[measure]
     result = payload.get("result")
     if not result or not result.get("frequencies"):
@@ -233,13 +333,12 @@ def amplitude_frequency(payload: dict, measure: str = "A_theta1") -> dict:
     fig_layout = layout(title, axis_title(variable, "rad/s"), y_title)
     bands = (result.get("hysteresis") or {}).get(measure) or []
     fig_layout["shapes"] = hysteresis_shapes(bands)
-    note = (
-        f"{len(bands)} hysteresis band(s)" if bands else "no hysteresis: up and down sweeps agree"
-    )
-    fig_layout["annotations"] = [
-        {"text": note, "xref": "paper", "yref": "paper", "x": 1, "y": 1.06, "showarrow": False,
-         "font": {"size": 11, "color": "#555"}}
-    ]  # fmt: skip
+    notes = [sweep_note(result, measure)]
+    if result.get("inertia") in INERTIA_NOTES:
+        notes.append(INERTIA_NOTES[result["inertia"]])
+    fig_layout["annotations"] = notes_annotations(notes)
+    fig_layout["margin"]["t"] = notes_margin(fig_layout["annotations"])
+    fig_layout["title"].update(y=0.99, yref="container", yanchor="top")
     return {"data": _sweep_traces(result, measure, unit), "layout": fig_layout}
 
 
@@ -397,7 +496,6 @@ def energy_vs_preload(payload: dict) -> dict:
                           hoverinfo="skip"))  # fmt: skip
     fig_layout["title"].update(y=0.98, yref="container", yanchor="top")
     fig_layout["margin"]["r"] = 70
-    fig_layout["legend"]["y"] = -0.3
     return {"data": data, "layout": fig_layout}
 
 

@@ -428,8 +428,9 @@ def register(subparsers) -> None:
     _grid_options(p, "--frequencies")
     p.add_argument("--variable", choices=("omega_f", "omega_J"), default="omega_f")
     p.add_argument("--fidelity", choices=("paper", "extended"), default="paper")
-    p.add_argument("--rtol", type=float, default=1e-5,
-                   help="steady-state tolerance of the periodic orbits [-]")
+    p.add_argument(
+        "--rtol", type=float, default=1e-5, help="steady-state tolerance of the periodic orbits [-]"
+    )
     p.add_argument("--dt", type=float, help="RK4 step [s]")
     p.add_argument("--measures", default="A_theta1,A_theta2,A_delta,A_K1",
                    help=f"comma-separated, from {','.join(MEASURES)}")  # fmt: skip

@@ -312,16 +312,28 @@ def redoc_page(request: Request) -> HTMLResponse:
 @router.get("/paper", response_class=HTMLResponse)
 def paper_page(request: Request) -> HTMLResponse:
     cases = [
-        (name, presets.describe(name), *paper_views.PAPER_FIGURES[name], presets.load(name))
+        {
+            "name": name,
+            "description": presets.describe(name),
+            "case": paper_views.PAPER_FIGURES[name],
+            "drawn": paper_views.described(name),
+            "scenario": presets.load(name),
+        }
         for name in paper_views.PAPER_FIGURES
     ]
     return _page(request, "paper.html", title="Paper cases", cases=cases)
 
 
 @router.get("/paper/{name}/figure.json")
-def paper_figure(name: str, units: str = "si") -> JSONResponse:
+def paper_figure(
+    name: str,
+    measure: Annotated[
+        str | None, Query(description="amplitude-frequency cases: the amplitude drawn")
+    ] = None,
+    units: str = "si",
+) -> JSONResponse:
     try:
-        return JSONResponse(chart_units.in_units(paper_views.paper_chart(name), units))
+        return JSONResponse(chart_units.in_units(paper_views.paper_chart(name, measure), units))
     except ValueError as exc:
         body = {"title": "Not found", "status": 404, "detail": str(exc)}
         return JSONResponse(body, status_code=404, media_type="application/problem+json")

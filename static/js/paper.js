@@ -4,6 +4,7 @@
 (async function () {
   for (const el of document.querySelectorAll(".paper-chart")) {
     BDS.chartMessage(el, "regenerating with the model…", "muted");
-    await BDS.drawChart(el, `/paper/${encodeURIComponent(el.dataset.case)}/figure.json`);
+    const query = el.dataset.measure ? `?measure=${encodeURIComponent(el.dataset.measure)}` : "";
+    await BDS.drawChart(el, `/paper/${encodeURIComponent(el.dataset.case)}/figure.json${query}`);
   }
 })();

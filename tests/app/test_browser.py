@@ -263,12 +263,28 @@ def test_compare_two_analyses_side_by_side(ui, synthetic_well, screenshot_dir):
 def test_paper_page_regenerates_every_case(ui, screenshot_dir):
     ui.goto("/paper")
     charts = ui.locator(".paper-chart")
-    expect(charts).to_have_count(6)
-    for i in range(6):
+    expect(charts).to_have_count(9)  # 3 single charts, 3 sweeps with A_δ and A_θ1 each
+    for i in range(9):
         expect(charts.nth(i).locator("svg.main-svg").first).to_be_attached(timeout=30_000)
-    assert {"up sweep", "down sweep"} <= legend_names(ui, "#paper-sec323")
+    for case in ("sec323", "sec325a", "sec325b"):
+        for measure in ("A_delta", "A_theta1"):
+            selector = f"#paper-{case}-{measure}"
+            names = legend_names(ui, selector)
+            assert {"up sweep", "down sweep", "J-cycle min–max (up)"} <= names, selector
+            assert not any(name.startswith("jump") for name in names), selector
+            assert ui.locator(f"{selector} .shapelayer path").count() == 0  # no band shaded
+            expect(ui.locator(f"{selector} .annotation-text").first).to_contain_text(
+                "no hysteresis and no jump"
+            )
     assert "loss" in legend_names(ui, "#paper-sec41")
     shoot(ui, screenshot_dir, "paper")
+    ui.set_viewport_size({"width": 390, "height": 844})  # phone: draw again at that width
+    ui.goto("/paper")
+    for i in range(9):
+        expect(charts.nth(i).locator("svg.main-svg").first).to_be_attached(timeout=30_000)
+    width = ui.evaluate("document.documentElement.scrollWidth")
+    assert width <= 390, f"paper page scrolls sideways on a phone: {width} px"
+    shoot(ui, screenshot_dir, "paper-phone")
 
 
 def test_unknown_well_is_an_error_page_and_tablet_layout_fits(ui, synthetic_well, screenshot_dir):

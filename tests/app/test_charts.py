@@ -1,15 +1,17 @@
 """Every figure of app.charts on real payloads: plotly-valid, named traces, axis titles in units.
 
 Payloads come from the job tasks (a full report on the first example well with the synthetic
-Eq. 22 load and coarse grids, about 2 s) and the paper page's sec323 sweep, which has jumps and
-hysteresis bands on its coarse grid.
+Eq. 22 load and coarse grids, about 2 s), the paper page's sweeps (no hysteresis) and a Duffing
+oscillator with a real hysteresis through the same detection rule.
 """
 
 from __future__ import annotations
 
 import re
 import time
+from dataclasses import asdict
 
+import numpy as np
 import plotly.graph_objects as go
 import pytest
 from conftest import well_body
@@ -18,6 +20,7 @@ from app import charts, paper_views
 from app.jobs import tasks
 from app.schemas import example_wells
 from bds_model.figures import run_figure
+from bds_model.jumps import sweep_verdict
 
 SYNTHETIC_LOAD = {"kind": "synthetic", "M0": -1000.0, "M1": 1000.0, "M2": 4200.0, "omega_f": 1.0}
 SMALL_REPORT = {
@@ -156,13 +159,42 @@ def test_a_preload_section_draws_the_same_curve_as_its_recommendation(report):
     assert marked["y"][0] == pytest.approx(rec["loss_percent"], rel=1e-12)
 
 
-def test_sweep_chart_marks_jumps_and_hysteresis_of_the_paper_sweep(sweep):
-    result = sweep["result"]
-    figure = charts.amplitude_frequency(sweep, "A_theta1")
+def duffing_payload() -> dict:
+    """An amplitude-frequency payload with a real hysteresis: a Duffing oscillator's harmonic
+    balance (the two stable branches between its folds) through the project's detection rule."""
+    omega = np.round(np.arange(0.8, 1.6 + 1e-9, 0.02), 10)
+    up, down = [], []
+    for w in omega:
+        d = 1.0 - w**2  # A² roots of (9/16 β²) u³ + (3/2 β d) u² + (d² + c² ω²) u − F² = 0
+        u = np.roots([9 / 16 * 0.04, 1.5 * 0.2 * d, d**2 + (0.1 * w) ** 2, -0.09])
+        roots = np.sqrt(np.sort(u.real[(abs(u.imag) < 1e-9) & (u.real > 0)]))
+        up.append(roots[-1])
+        down.append(roots[0])
+    verdict = sweep_verdict(omega, {"up": up, "down": down})
+    curves = {
+        d: {"values": {"A_theta1": list(map(float, y))}, "converged": [True] * omega.size,
+            "jumps": {"A_theta1": [asdict(j) for j in verdict.jumps[d]]}}
+        for d, y in (("up", up), ("down", down))
+    }  # fmt: skip
+    return {
+        "result": {
+            "variable": "omega_f",
+            "frequencies": [float(w) for w in omega],
+            "curves": curves,
+            "hysteresis": {"A_theta1": [asdict(b) for b in verdict.hysteresis]},
+            "largest_difference": {"A_theta1": verdict.largest_difference},
+        }
+    }
+
+
+def test_sweep_chart_draws_a_real_hysteresis_and_its_jumps():
+    payload = duffing_payload()
+    result = payload["result"]
+    figure = charts.amplitude_frequency(payload, "A_theta1")
     assert_well_formed(figure)
     assert figure["layout"]["xaxis"]["title"]["text"] == "load frequency ω_f [rad/s]"
     jumps = [(d, j) for d, c in result["curves"].items() for j in c["jumps"]["A_theta1"]]
-    assert jumps, "the coarse sec323 sweep has a jump (its grid skips the transition)"
+    assert len(jumps) == 2  # falls off the resonant branch going up, jumps onto it going down
     for direction, jump in jumps:
         segment = next(t for t in figure["data"] if t["name"] == f"jump ({direction} sweep)")
         assert segment["x"][:3] == [jump["frequency_from"], jump["frequency_to"], None]
@@ -171,14 +203,38 @@ def test_sweep_chart_marks_jumps_and_hysteresis_of_the_paper_sweep(sweep):
         curve = result["curves"][direction]["values"]["A_theta1"]
         landing = result["frequencies"].index(jump["frequency_to"])
         assert curve[landing] == pytest.approx(jump["amplitude_to"], rel=1e-12)
-    bands = result["hysteresis"]["A_theta1"]
+    (band,) = result["hysteresis"]["A_theta1"]
     shapes = figure["layout"]["shapes"]
-    assert [(s["x0"], s["x1"]) for s in shapes] == [
-        (b["frequency_low"], b["frequency_high"]) for b in bands
-    ]
-    assert figure["layout"]["annotations"][0]["text"] == f"{len(bands)} hysteresis band(s)"
+    assert [(s["x0"], s["x1"]) for s in shapes] == [(band["frequency_low"], band["frequency_high"])]
+    note = figure["layout"]["annotations"][0]["text"]
+    assert note.startswith("1 hysteresis band(s), 2 jump(s)")
     styles = {t["name"]: t["line"]["dash"] for t in figure["data"] if "sweep" in t["name"]}
     assert styles["up sweep"] != styles["down sweep"]  # distinct styles up and down
+
+
+@pytest.mark.parametrize("case", ["sec323", "sec325a", "sec325b"])
+def test_paper_sweeps_draw_no_hysteresis_and_no_jump(case):
+    payload = paper_views.paper_figure(case)
+    result = payload["result"]
+    assert result["frequencies"][0] == 40.0 and result["frequencies"][-1] == 400.0
+    assert result["inertia"] == "frozen" and all(
+        all(c["converged"]) for c in result["curves"].values()
+    )
+    for measure in paper_views.PAPER_FIGURES[case].measures:
+        figure = paper_views.paper_chart(case, measure)
+        assert_well_formed(figure)
+        names = {t["name"] for t in figure["data"]}
+        assert not any(name.startswith("jump") for name in names)
+        assert {"up sweep", "down sweep", "J-cycle min–max (up)"} <= names
+        assert figure["layout"]["shapes"] == []
+        text = figure["layout"]["annotations"][0]["text"].replace("<br>", " ")
+        assert text.startswith("no hysteresis and no jump: up and down sweeps agree within")
+        # the envelope holds the mean at every point
+        up = result["curves"]["up"]
+        for low, mean, high in zip(
+            up["minimum"][measure], up["values"][measure], up["maximum"][measure], strict=True
+        ):
+            assert low <= mean <= high
 
 
 def test_stable_and_unstable_parts_split_the_sweep_where_computed(sweep):
