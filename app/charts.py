@@ -85,6 +85,15 @@ def layout(title: str, x_title: str, y_title: str, **extra) -> dict:
     }
 
 
+def right_axis(title: str, overlaying: str = "y") -> dict:
+    """A second y axis on the right with its own round ticks (plotly would otherwise sync its
+    ticks to the left axis' grid and print values like 0.3629)."""
+    return {
+        "title": {"text": title}, "overlaying": overlaying, "side": "right",
+        "automargin": True, "tickmode": "auto", "nticks": 6, "showgrid": False,
+    }  # fmt: skip
+
+
 def notes_annotations(lines: Sequence[str], width: int = 46) -> list[dict]:
     """Short notes above the plot, left-aligned, wrapped at ``width`` characters (plotly does
     not wrap annotations; a phone shows about 46 characters of 11 px text)."""
@@ -487,7 +496,7 @@ def energy_vs_preload(payload: dict) -> dict:
         data += _recommended_from_section(payload["result"], points)
     fig_layout = layout(PRELOAD_TITLE, PRELOAD_AXIS, LOSS_AXIS)
     fig_layout["yaxis"]["range"] = y_range
-    fig_layout["yaxis2"] = {"title": {"text": "η_ec [%]"}, "overlaying": "y", "side": "right"}
+    fig_layout["yaxis2"] = right_axis("η_ec [%]")
     near_optimal = (rec or payload["result"]).get("band_preload")
     fig_layout["shapes"] = _preload_shapes(points, near_optimal)
     _log_preload_axes(fig_layout, points)
@@ -515,7 +524,7 @@ def energy_vs_load(payload: dict) -> dict:
         x, loss_y, "loss", "lines+markers", line={"color": COLORS["up"]}, hovertemplate=hover
     )
     fig_layout = layout(title, x_title, LOSS_AXIS)
-    fig_layout["yaxis2"] = {"title": {"text": "η_ec [%]"}, "overlaying": "y", "side": "right"}
+    fig_layout["yaxis2"] = right_axis("η_ec [%]")
     fig_layout["margin"]["r"] = 70
     return {"data": [loss, _eta_trace(points, x)], "layout": fig_layout}
 
@@ -603,6 +612,254 @@ def panel_figure(panel: dict, title: str = "") -> dict:
     return {"data": data, "layout": fig_layout}
 
 
+# ---- card-driven wells ------------------------------------------------------------------------
+NO_CARD = (
+    "This chart is for dynamometer-card wells (a card or card-shape load); this result has the "
+    "synthetic Eq. 22 load or no card study."
+)
+LINE_GREY = "#8a8a8a"
+
+
+def _notes_on_top(fig_layout: dict, notes: Sequence[str]) -> None:
+    fig_layout["annotations"] = fig_layout.get("annotations", []) + notes_annotations(notes)
+    fig_layout["margin"]["t"] = notes_margin(fig_layout["annotations"])
+    fig_layout["title"].update(y=0.99, yref="container", yanchor="top")
+
+
+def card_chart(payload: dict) -> dict:
+    """The surface card: polished-rod load against position as measured, and as the model
+    integrates it (read back from the fitted crank torque; gaps near the dead centres)."""
+    r = payload.get("result") or {}
+    if not r.get("measured_position"):
+        return empty_figure("Dynamometer card", NO_CARD)
+    measured = trace(
+        r["measured_position"], r["measured_load"], "card as measured", "lines",
+        line={"color": COLORS["up"], "width": 2},
+        hovertemplate="position %{x:.3f} m<br>load %{y:,.0f} N<extra></extra>",
+    )  # fmt: skip
+    position = r["position"] + r["position"][:1]
+    model_load = r["model_load"] + r["model_load"][:1]
+    model = trace(
+        position, model_load, "as the model uses it (24-harmonic torque fit)", "lines",
+        line={"color": COLORS["down"], "width": 1.6, "dash": "dash"}, connectgaps=False,
+        hovertemplate="position %{x:.3f} m<br>load %{y:,.0f} N<extra></extra>",
+    )  # fmt: skip
+    fig_layout = layout("Dynamometer card", "polished-rod position [m]", "polished-rod load [N]")
+    _notes_on_top(
+        fig_layout, [f"structural unbalance B_W {r['B_W']:,.0f} N; work per stroke is the area"]
+    )
+    return {"data": [measured, model], "layout": fig_layout}
+
+
+def gearbox_torque_chart(payload: dict) -> dict:
+    """Net gearbox (crank) torque over one turn against the reducer rating, with the rod-load
+    torque and the counterbalance torque it is the sum of (Eq. 15)."""
+    r = payload.get("result") or {}
+    if not r.get("theta"):
+        return empty_figure("Gearbox torque", NO_CARD)
+    degrees = [math.degrees(t) for t in r["theta"]]
+    hover = "crank %{x:.0f}°<br>%{y:,.0f} N·m<extra></extra>"
+    data = [
+        trace(degrees, r["rod_torque"], "rod load TF·(PRL − B_W)", line={"color": LINE_GREY,
+              "dash": "dash", "width": 1.4}, hovertemplate=hover),
+        trace(degrees, r["counterbalance_torque"], "counterbalance −M_C sin(θ − τ)",
+              line={"color": COLORS["recommended"], "dash": "dot", "width": 1.4},
+              hovertemplate=hover),
+        trace(degrees, r["net_torque"], "net gearbox torque (Eq. 15)",
+              line={"color": COLORS["up"], "width": 2.2}, hovertemplate=hover),
+        trace(degrees, r["model_torque"], "as the model uses it (fit)",
+              line={"color": COLORS["down"], "width": 1.2, "dash": "dash"}, hovertemplate=hover),
+    ]  # fmt: skip
+    fig_layout = layout("Gearbox torque over a crank turn", "crank angle θ [deg]", "torque [N·m]")
+    fig_layout["xaxis"].update(tickmode="array", tickvals=[0, 90, 180, 270, 360])
+    rating = r.get("rating")
+    notes = [
+        f"peak {r['peak']:,.0f} N·m (upstroke {r['upstroke_peak']:,.0f}, downstroke "
+        f"{r['downstroke_peak']:,.0f}); {r['balance_state']}, M_C {r['M_C']:,.0f} N·m"
+    ]
+    if rating:
+        style = {"color": COLORS["slip"], "dash": "longdash", "width": 1.2}
+        for sign in (1, -1):
+            data.append(
+                trace([0, 360], [sign * rating] * 2, "reducer rating", line=style,
+                      showlegend=sign == 1, hoverinfo="skip")
+            )  # fmt: skip
+        notes.append(f"{r['peak_percent_of_rating']:.0f} % of the {rating:,.0f} N·m rating")
+    else:
+        notes.append("reducer rating unknown: give gearbox.torque_rating")
+    _notes_on_top(fig_layout, notes)
+    return {"data": data, "layout": fig_layout}
+
+
+def _excitation_trace(e: dict, spm: list[float], name: str, **extra) -> dict:
+    hover = f"{e['name']}: %{{y:.1f}} rad/s<extra></extra>"
+    return trace(spm, [e["per_spm"] * s for s in spm], name, hovertemplate=hover, **extra)
+
+
+HARMONIC_GROUPS = {"driven": "driven shaft", "motor": "motor shaft", "belt_pass": "belt pass"}
+HARMONIC_STYLES = {
+    "driven": {"color": COLORS["recommended"], "dash": "solid"},
+    "motor": {"color": COLORS["current"], "dash": "solid"},
+    "belt_pass": {"color": COLORS["down"], "dash": "dash"},
+}
+
+
+def harmonic_margin_chart(payload: dict) -> dict:
+    """Excitation frequencies against pumping speed (crank harmonics, shaft orders, belt pass)
+    and the belt-mode band over the operating slip angles, inertia and preloads; the smallest
+    margin at the well's speed is stated."""
+    r = payload.get("result") or {}
+    if not r.get("excitations"):
+        return empty_figure("Harmonic margin to the belt mode", NO_CARD)
+    low, high = r["spm_range"]
+    spm = [low, high]
+    band = r["band"]
+    data = [
+        trace(spm + spm[::-1], [band["low"]] * 2 + [band["high"]] * 2,
+              f"belt mode {band['low']:.0f}–{band['high']:.0f} rad/s", fill="toself",
+              fillcolor="rgba(178,34,34,0.18)", line={"width": 0}, hoverinfo="skip")
+    ]  # fmt: skip
+    crank = [e for e in r["excitations"] if e["kind"] == "crank"]
+    for i, e in enumerate(crank):
+        data.append(
+            _excitation_trace(e, spm, f"crank harmonics 1–{len(crank)}x", legendgroup="crank",
+                              showlegend=i == 0, line={"color": LINE_GREY, "width": 0.8})
+        )  # fmt: skip
+    for kind, label in HARMONIC_GROUPS.items():
+        group = [e for e in r["excitations"] if e["kind"] == kind]
+        orders = ", ".join(f"{e['order']}x" for e in group)
+        for i, e in enumerate(group):
+            style = {**HARMONIC_STYLES[kind], "width": 1.6 if e["order"] == 1 else 1.0}
+            data.append(_excitation_trace(e, spm, f"{label} {orders}", line=style,
+                                          legendgroup=kind, showlegend=i == 0))  # fmt: skip
+    top = max(band["high"], max(e["per_spm"] * high for e in r["excitations"])) * 1.3
+    bottom = crank[0]["per_spm"] * low * 0.8
+    line = {"color": "#222", "dash": "dot", "width": 1.2}
+    data.append(trace([r["spm"]] * 2, [bottom, top], "this well", line=line, hoverinfo="skip"))
+    fig_layout = layout(
+        "Harmonic margin to the belt mode", "pumping speed N [1/min]", "frequency [rad/s]"
+    )
+    fig_layout["yaxis"]["type"] = "log"
+    fig_layout["yaxis"]["dtick"] = 1  # decade labels only
+    closest = r["smallest"]
+    where = (
+        "inside"
+        if closest["side"] == "inside"
+        else f"{100 * closest['margin']:.0f} % {closest['side']}"
+    )
+    _notes_on_top(fig_layout, [
+        f"closest at {r['spm']:.2f} 1/min: {closest['name']}, {closest['frequency']:.0f} rad/s, "
+        f"{where} the belt mode",
+        f"card harmonics up to {r['highest_crank_harmonic']}x crank; band: α 0–"
+        f"{band['alpha_max']:.2f} rad, J_bs {band['J_min']:.1f}–{band['J_max']:.1f} kg·m², "
+        f"F0 {min(band['preloads']):,.0f}–{max(band['preloads']):,.0f} N",
+    ])  # fmt: skip
+    return {"data": data, "layout": fig_layout}
+
+
+SPEED_CARD_NOTES = {
+    "fixed": "card fixed in crank angle",
+    "rescaled": "card's dynamic part × (N/N0)² (rigid rods)",
+}
+# (series key, row, trace name, y title, colour, right-hand axis)
+SPEED_PANELS = (
+    ("loss_percent", 1, "loss [%]", "loss [%]", "up", False),
+    ("loss_kwh_per_day", 2, "energy lost [kWh/day]", "lost [kWh/d]", "down", False),
+    ("slip_utilisation", 3, "slip utilisation max|Fe|/Fe_max [-]", "Fe/Fe_max [-]", "slip",
+     False),
+    ("A_omega1", 4, "motor-pulley speed amplitude A_ω1 [rad/s]", "A_ω1 [rad/s]", "current",
+     False),
+    ("A_delta", 4, "belt stretch amplitude A_δ [m] (right)", "A_δ [m]", "recommended", True),
+)  # fmt: skip
+
+
+def pumping_speed_chart(payload: dict) -> dict:
+    """Loss %, energy lost per day, slip utilisation and the ω1 and belt-stretch amplitudes
+    against pumping speed (VFD-style), the validity range shaded, the assumptions stated."""
+    r = payload.get("result") or {}
+    points = r.get("points") or []
+    if not points:
+        return empty_figure("Pumping-speed sweep", NO_CARD)
+    x = [p["spm"] for p in points]
+    fig_layout = layout("Pumping-speed sweep (VFD)", "", "")
+    fig_layout["grid"] = {"rows": 4, "columns": 1, "pattern": "coupled",
+                          "roworder": "top to bottom"}  # fmt: skip
+    data = []
+    for key, row, name, y_title, color, right in SPEED_PANELS:
+        axis = "5" if right else ("" if row == 1 else str(row))
+        if right:
+            fig_layout["yaxis5"] = right_axis(y_title, "y4")
+        else:
+            fig_layout[f"yaxis{axis}"] = {"title": {"text": y_title}, "automargin": True}
+        symbols = ["circle" if p["valid"] else "circle-open" for p in points]
+        line = {"color": COLORS[color], "dash": "dash" if right else "solid"}
+        hover = f"%{{x:.2f}} 1/min<br>{y_title}: %{{y:.4g}}<extra></extra>"
+        if right:  # the stretch follows the speed amplitude closely: diamonds tell them apart
+            symbols = ["diamond" if p["valid"] else "diamond-open" for p in points]
+        data.append(
+            trace(x, [p[key] for p in points], name, "lines+markers", xaxis="x",
+                  yaxis=f"y{axis}", line=line, marker={"symbol": symbols, "size": 7},
+                  hovertemplate=hover)
+        )  # fmt: skip
+    fig_layout["xaxis"]["title"] = {"text": "pumping speed N [1/min]"}
+    fig_layout["yaxis4"]["title"]["text"] = "A_ω1 [rad/s]"
+    valid_low, valid_high = r["validity_spm"]
+    fig_layout["shapes"] = [
+        band_shape(valid_low, valid_high, "rgba(40,160,80,0.10)", "valid range"),
+        {"type": "line", "xref": "x", "yref": "paper", "x0": r["spm0"], "x1": r["spm0"],
+         "y0": 0, "y1": 1, "line": {"dash": "dot", "width": 1.2, "color": "#222"}},
+    ]  # fmt: skip
+    fig_layout["margin"]["r"] = 70
+    card = SPEED_CARD_NOTES.get(r.get("card"), "")
+    _notes_on_top(fig_layout, [
+        f"this well {r['spm0']:.2f} 1/min (dotted); valid {valid_low:.1f}–{valid_high:.1f} "
+        "1/min (shaded; open markers outside)",
+        f"VFD: n0 scaled at constant slip rpm and torque (no field weakening); {card}",
+    ])  # fmt: skip
+    return {"data": data, "layout": fig_layout}
+
+
+def fluid_load_chart(payload: dict) -> dict:
+    """Loss % and slip utilisation against the peak net gearbox torque as % of the reducer
+    rating as the fluid load changes (the analogue of the paper's Fig. 19)."""
+    r = payload.get("result") or {}
+    points = [p for p in r.get("points") or []]
+    title = "Energy against fluid load"
+    if not points:
+        return empty_figure(title, NO_CARD)
+    rated = r.get("rating") is not None
+    x = [p["peak_percent_of_rating"] if rated else p["peak_torque"] for p in points]
+    x_title = ("peak net gearbox torque [% of rating]" if rated
+               else "peak net gearbox torque [N·m]")  # fmt: skip
+    text = [f"fluid load x{p['scale']:g}" for p in points]
+    data = [
+        trace(x, [p["loss_percent"] for p in points], "loss", "lines+markers", text=text,
+              line={"color": COLORS["up"]},
+              hovertemplate="%{text}<br>%{x:.0f}<br>loss %{y:.3f} %<extra></extra>"),
+        trace(x, [p["slip_utilisation"] for p in points], "slip utilisation", "lines+markers",
+              yaxis="y2", text=text, line={"color": COLORS["slip"], "dash": "dash"},
+              hovertemplate="%{text}<br>%{x:.0f}<br>utilisation %{y:.3f}<extra></extra>"),
+    ]  # fmt: skip
+    own = next((p for p in points if p["scale"] == 1.0), None)
+    if own is not None:
+        data.append(_marker(x[points.index(own)], own["loss_percent"], "this well",
+                            COLORS["current"], "square", 12))  # fmt: skip
+    fig_layout = layout(title, x_title, LOSS_AXIS)
+    fig_layout["yaxis2"] = right_axis("slip utilisation [-]")
+    fig_layout["margin"]["r"] = 70
+    if rated:
+        fig_layout["shapes"] = [
+            {"type": "line", "xref": "x", "yref": "paper", "x0": 100, "x1": 100, "y0": 0,
+             "y1": 1, "line": {"dash": "longdash", "width": 1.2, "color": COLORS["slip"]}}
+        ]  # fmt: skip
+    notes = ["fluid load × s on the upstroke, downstroke kept; unit re-balanced at the same "
+             "counterbalance fraction"]  # fmt: skip
+    if rated:
+        notes.append("dashed red line: the reducer rating")
+    _notes_on_top(fig_layout, notes)
+    return {"data": data, "layout": fig_layout}
+
+
 # ---- charts of a stored result ---------------------------------------------------------------
 class ChartOptionError(ValueError):
     """An option the chart does not take, or a value it does not know."""
@@ -640,7 +897,60 @@ CHARTS: dict[str, Chart] = {
         ("recommend", "energy_vs_preload"), energy_vs_preload, {}, NO_PRELOAD
     ),
     "energy_vs_load": Chart(("energy_vs_load",), energy_vs_load, {}, NO_LOAD_SWEEP),
+    "card": Chart(("card_load",), card_chart, {}, NO_CARD),
+    "gearbox_torque": Chart(("card_load",), gearbox_torque_chart, {}, NO_CARD),
+    "harmonic_margin": Chart(("harmonic_margin",), harmonic_margin_chart, {}, NO_CARD),
+    "pumping_speed": Chart(("pumping_speed",), pumping_speed_chart, {}, NO_CARD),
+    "energy_vs_fluid_load": Chart(("fluid_load",), fluid_load_chart, {}, NO_CARD),
 }
+
+
+@dataclass(frozen=True)
+class View:
+    """A chart box of a result page: which chart, with which options, how it is labelled."""
+
+    id: str
+    chart: str
+    options: tuple[tuple[str, str], ...]
+    title: str
+    label: str
+    wide: bool = False
+    tall: bool = False
+
+    @property
+    def query(self) -> str:
+        return "".join(f"{'&' if i else '?'}{k}={v}" for i, (k, v) in enumerate(self.options))
+
+
+# The chart boxes of a result page in display order; only those a result can feed are listed.
+VIEWS: tuple[View, ...] = (
+    View("amplitude_frequency-A_theta1", "amplitude_frequency", (("measure", "A_theta1"),),
+         "Amplitude-frequency curve, driving pulley",
+         "Amplitude-frequency curve of the driving pulley"),
+    View("amplitude_frequency-A_theta2", "amplitude_frequency", (("measure", "A_theta2"),),
+         "Amplitude-frequency curve, driven pulley",
+         "Amplitude-frequency curve of the driven pulley"),
+    View("energy_vs_preload", "energy_vs_preload", (), "Energy against preload",
+         "Energy consumption against preload", wide=True),
+    View("card", "card", (), "Dynamometer card",
+         "Dynamometer card: polished-rod load against position, measured and as modelled"),
+    View("gearbox_torque", "gearbox_torque", (), "Gearbox torque",
+         "Net gearbox torque over a crank turn against the reducer rating"),
+    View("harmonic_margin", "harmonic_margin", (), "Harmonic margin",
+         "Excitation frequencies against pumping speed and the belt-mode band"),
+    View("energy_vs_fluid_load", "energy_vs_fluid_load", (), "Energy against fluid load",
+         "Belt-drive loss and slip utilisation against peak gearbox torque"),
+    View("pumping_speed", "pumping_speed", (), "Pumping-speed sweep",
+         "Loss, energy per day, slip utilisation and amplitudes against pumping speed",
+         wide=True, tall=True),
+    View("energy_vs_load", "energy_vs_load", (), "Energy against load torque",
+         "Energy consumption against load torque"),
+    View("stiffness_amplitude", "stiffness_amplitude", (), "Equivalent stiffness amplitude",
+         "Equivalent stiffness amplitude"),
+    View("time_series", "time_series", (("span", "last_cycle"),), "One load cycle",
+         "Speeds, belt tensions, slip angle and torques over one load cycle", wide=True,
+         tall=True),
+)  # fmt: skip
 
 
 def section_for(kind: str, payload: dict, source_kind: str) -> dict | None:
@@ -660,6 +970,12 @@ def _source(kind: str, payload: dict, chart: Chart) -> dict | None:
 def available(kind: str, payload: dict) -> list[str]:
     """Charts a result of ``kind`` can draw."""
     return [name for name, chart in CHARTS.items() if _source(kind, payload, chart)]
+
+
+def views(kind: str, payload: dict) -> list[View]:
+    """The chart boxes a result of ``kind`` fills, in display order (no empty boxes)."""
+    drawable = set(available(kind, payload))
+    return [v for v in VIEWS if v.chart in drawable]
 
 
 def missing(kind: str, payload: dict) -> dict[str, str]:

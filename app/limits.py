@@ -62,6 +62,7 @@ class _TooLarge(Exception):
 
 # ---- model checks before a job is queued ------------------------------------------------------
 SYNTHETIC_ONLY = frozenset({"amplitude_frequency", "energy_vs_load"})
+CARD_ONLY = frozenset({"pumping_speed", "fluid_load"})
 # Swept lists and the Scenario parameter each value becomes.
 SWEPT = {
     "amplitude_frequency": ("frequencies", "omega_f"),
@@ -82,7 +83,8 @@ def analysis_errors(
     """
     if kind == "full_report":
         synthetic = scenario.crank_load is None
-        sections = [k for k in options if synthetic or k not in SYNTHETIC_ONLY]
+        skipped = CARD_ONLY if synthetic else SYNTHETIC_ONLY
+        sections = [k for k in options if k not in skipped]
         return [
             error
             for section in sections
@@ -92,6 +94,9 @@ def analysis_errors(
         ]
     if kind in SYNTHETIC_ONLY and scenario.crank_load is not None:
         msg = f"{kind} varies the synthetic (Eq. 22) load; this well has a card load"
+        return [field_error(list(loc), msg, "load_kind")]
+    if kind in CARD_ONLY and scenario.crank_load is None:
+        msg = f"{kind} needs a dynamometer-card load; this well has the synthetic (Eq. 22) load"
         return [field_error(list(loc), msg, "load_kind")]
     errors = []
     if kind == "simulate":

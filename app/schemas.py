@@ -21,7 +21,7 @@ __all__ = ["WellConfig", "example_wells", "well_to_scenario"]
 
 AnalysisKind = Literal[
     "simulate", "amplitude_frequency", "energy_vs_preload", "energy_vs_load", "recommend",
-    "full_report",
+    "pumping_speed", "fluid_load", "full_report",
 ]  # fmt: skip
 ANALYSIS_KINDS: tuple[str, ...] = AnalysisKind.__args__
 Fidelity = Literal["paper", "extended"]
@@ -182,8 +182,38 @@ class RecommendOptions(_Options):
     fidelity: Fidelity = "extended"
 
 
+SpeedFactor = Annotated[float, Field(gt=0.0, le=3.0)]
+FluidScale = Annotated[float, Field(gt=0.0, le=5.0)]
+
+
+class PumpingSpeedOptions(_Options):
+    factors: list[SpeedFactor] | None = Field(
+        None,
+        min_length=2,
+        max_length=40,
+        description="Pumping speeds as fractions of the well's own SPM [-]; default 0.6-1.3",
+    )
+    card: Literal["fixed", "rescaled"] = Field(
+        "rescaled",
+        description="Card fixed in crank angle, or its dynamic part rescaled by (SPM/SPM0)^2",
+    )
+    fidelity: Fidelity = "extended"
+
+
+class FluidLoadOptions(_Options):
+    scales: list[FluidScale] | None = Field(
+        None,
+        min_length=2,
+        max_length=40,
+        description="Fluid-load factors on the card's upstroke [-]; default 0.4-1.6",
+    )
+    fidelity: Fidelity = "extended"
+
+
 class FullReportOptions(_Options):
-    """Options per section; amplitude_frequency and energy_vs_load run for synthetic loads."""
+    """Options per section; amplitude_frequency and energy_vs_load run for synthetic loads,
+    pumping_speed and fluid_load (with the card, gearbox-torque and harmonic-margin sections)
+    for card loads."""
 
     simulate: SimulateOptions = Field(default_factory=SimulateOptions)
     amplitude_frequency: AmplitudeFrequencyOptions = Field(
@@ -192,6 +222,8 @@ class FullReportOptions(_Options):
     energy_vs_load: EnergyVsLoadOptions = Field(default_factory=EnergyVsLoadOptions)
     # The report's energy-vs-preload curve is the set of preloads the recommendation ranked.
     recommend: RecommendOptions = Field(default_factory=RecommendOptions)
+    pumping_speed: PumpingSpeedOptions = Field(default_factory=PumpingSpeedOptions)
+    fluid_load: FluidLoadOptions = Field(default_factory=FluidLoadOptions)
 
 
 OPTIONS_MODELS: dict[str, type[_Options]] = {
@@ -200,6 +232,8 @@ OPTIONS_MODELS: dict[str, type[_Options]] = {
     "energy_vs_preload": EnergyVsPreloadOptions,
     "energy_vs_load": EnergyVsLoadOptions,
     "recommend": RecommendOptions,
+    "pumping_speed": PumpingSpeedOptions,
+    "fluid_load": FluidLoadOptions,
     "full_report": FullReportOptions,
 }
 

@@ -146,6 +146,31 @@ def energy_point(
     parallel. A drive that cannot run (motor stall, belt overloaded at the mean load, sliding
     failure) is returned with ``ok=False`` and the reason, never raised.
     """
+    point, _ = energy_point_and_run(
+        scenario,
+        fidelity=fidelity,
+        settle_periods=settle_periods,
+        measure_periods=measure_periods,
+        dt=dt,
+        value=value,
+    )
+    return point
+
+
+def energy_point_and_run(
+    scenario: Scenario,
+    *,
+    fidelity: str = "extended",
+    settle_periods: float = 1.0,
+    measure_periods: int = 2,
+    dt: float | None = None,
+    value: float | None = None,
+):
+    """:func:`energy_point` and the run it measured (None when the drive could not start).
+
+    For studies that read more than the energy figures from the same run (amplitudes of the
+    pumping-speed sweep).
+    """
     s = scenario
     base = dict(value=s.F0 if value is None else value, F0=s.F0, a=s.centre_distance)
     t_end = simulated_time(s, settle_periods, measure_periods)
@@ -153,12 +178,13 @@ def energy_point(
     try:
         r = simulate(s, t_end, dt=dt, fidelity=fidelity, n_out=samples)
     except ValueError as exc:
-        return EnergyPoint(**base, ok=False, reason=str(exc))
+        return EnergyPoint(**base, ok=False, reason=str(exc)), None
     if not r.ok:
-        return EnergyPoint(**base, ok=False, reason="; ".join(r.warnings), warnings=r.warnings)
+        point = EnergyPoint(**base, ok=False, reason="; ".join(r.warnings), warnings=r.warnings)
+        return point, r
     energy = energy_consumption(r, periods=measure_periods).to_dict()
     figures = {name: energy[name] for name in _ENERGY_FIELDS}
-    return EnergyPoint(**base, ok=True, warnings=r.warnings, **figures)
+    return EnergyPoint(**base, ok=True, warnings=r.warnings, **figures), r
 
 
 def validate_values(name: str, values) -> np.ndarray:

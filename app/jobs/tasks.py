@@ -20,8 +20,11 @@ from typing import Any
 import numpy as np
 
 import bds_model
-from app.schemas import OPTIONS_MODELS, WellConfig, well_to_scenario
+from app.schemas import OPTIONS_MODELS, WellConfig, scenario_of, well_to_scenario
+from bds_model import card_studies
+from bds_model.harmonics import harmonic_margins
 from bds_model.recommend import Economics, RecommendationSettings, default_preload_grid
+from bds_model.well import strokes_per_minute_of
 
 # Motor slip makes the crank turn slower than nominal: simulate a little more than the periods
 # asked for, so the energy balance sees that many whole periods.
@@ -258,14 +261,86 @@ def _preload_section(recommendation: dict) -> dict:
     return {"kind": "energy_vs_preload", "summary": section_summary, "result": result}
 
 
+def _failed_point_warnings(points: list[dict], label) -> list[str]:
+    return [f"{label(p)}: {p['reason']}" for p in points if not p.get("ok")]
+
+
+def pumping_speed(well_config: dict, options: dict, progress: Progress) -> dict:
+    """Belt-drive figures against pumping speed, VFD-style (card wells;
+    ``bds_model.card_studies.pumping_speed_sweep``)."""
+    opts = _options("pumping_speed", options)
+    config = WellConfig.model_validate(well_config)
+    curve = card_studies.pumping_speed_sweep(
+        config,
+        opts.factors or card_studies.DEFAULT_SPEED_FACTORS,
+        card=opts.card,
+        fidelity=opts.fidelity,
+        scenario=scenario_of(config),
+        progress=progress,
+    )
+    data = plain(curve)
+    warnings = _failed_point_warnings(data["points"], lambda p: f"at {p['spm']:.2f} SPM")
+    return {"kind": "pumping_speed", "summary": summary(warnings=warnings), "result": data}
+
+
+def fluid_load(well_config: dict, options: dict, progress: Progress) -> dict:
+    """Loss and slip utilisation against peak gearbox torque as the fluid load changes (card
+    wells; ``bds_model.card_studies.energy_vs_fluid_load``, the analogue of Fig. 19)."""
+    opts = _options("fluid_load", options)
+    config = WellConfig.model_validate(well_config)
+    curve = card_studies.energy_vs_fluid_load(
+        config,
+        opts.scales or card_studies.DEFAULT_FLUID_SCALES,
+        fidelity=opts.fidelity,
+        scenario=scenario_of(config),
+        progress=progress,
+    )
+    data = plain(curve)
+    warnings = _failed_point_warnings(data["points"], lambda p: f"fluid load x{p['scale']:g}")
+    return {"kind": "fluid_load", "summary": summary(warnings=warnings), "result": data}
+
+
+def _card_section(config: WellConfig) -> dict:
+    """The card and the net gearbox torque over a crank turn (report section ``card_load``)."""
+    return {
+        "kind": "card_load",
+        "summary": summary(),
+        "result": plain(card_studies.card_cycle(config)),
+    }
+
+
+def _harmonic_section(config: WellConfig, recommendation: dict) -> dict:
+    """Excitations against pumping speed and the belt-mode band over the preloads the drive
+    runs at: today's, the recommended one and its new-belt installation value (1.5x)."""
+    rec = recommendation["result"]
+    preloads = [rec["current_preload"]]
+    if rec["feasible"]:
+        preloads += [rec["preload"], 1.5 * rec["preload"]]
+    spm = strokes_per_minute_of(config)
+    margins = harmonic_margins(
+        scenario_of(config),
+        spm,
+        spm_range=(card_studies.DEFAULT_SPEED_FACTORS[0] * spm,
+                   card_studies.DEFAULT_SPEED_FACTORS[-1] * spm),
+        preloads=[p for p in preloads if p],
+    )  # fmt: skip
+    return {"kind": "harmonic_margin", "summary": summary(), "result": plain(margins)}
+
+
 def full_report(well_config: dict, options: dict, progress: Progress) -> dict:
     """Everything a well page shows: a simulation, the recommendation with its preload curve
-    and, for synthetic loads, the amplitude-frequency and energy-vs-load studies."""
+    and, for synthetic loads, the amplitude-frequency and energy-vs-load studies; for card
+    loads the card and gearbox torque, the harmonic margins, the pumping-speed sweep and
+    energy against fluid load."""
     opts = _options("full_report", options)
-    synthetic = _scenario(well_config).crank_load is None
-    plan = [("simulate", 0.1), ("recommend", 0.5 if synthetic else 0.9)]
+    config = WellConfig.model_validate(well_config)
+    synthetic = scenario_of(config).crank_load is None
     if synthetic:
-        plan += [("amplitude_frequency", 0.25), ("energy_vs_load", 0.15)]
+        plan = [("simulate", 0.1), ("recommend", 0.5), ("amplitude_frequency", 0.25),
+                ("energy_vs_load", 0.15)]  # fmt: skip
+    else:
+        plan = [("simulate", 0.1), ("recommend", 0.6), ("pumping_speed", 0.15),
+                ("fluid_load", 0.15)]  # fmt: skip
     sections: dict[str, dict] = {}
     start = 0.0
     for name, share in plan:
@@ -274,6 +349,9 @@ def full_report(well_config: dict, options: dict, progress: Progress) -> dict:
         sections[name] = TASKS[name](well_config, section_options, step)
         start += share
     sections["energy_vs_preload"] = _preload_section(sections["recommend"])
+    if not synthetic:
+        sections["card_load"] = _card_section(config)
+        sections["harmonic_margin"] = _harmonic_section(config, sections["recommend"])
     # the headline warns of the well's own state at today's setting; the studies keep theirs
     own = [w for name in ("simulate", "recommend") for w in sections[name]["summary"]["warnings"]]
     headline = {**sections["recommend"]["summary"], "warnings": list(dict.fromkeys(own))}
@@ -286,6 +364,8 @@ TASKS: dict[str, Task] = {
     "energy_vs_preload": energy_vs_preload,
     "energy_vs_load": energy_vs_load,
     "recommend": recommend,
+    "pumping_speed": pumping_speed,
+    "fluid_load": fluid_load,
     "full_report": full_report,
 }
 

@@ -23,12 +23,28 @@ Units = Literal["si", "field"]
 
 @router.get("", summary="Charts available for this job's result (and why others are not)")
 def list_charts(job_id: str, session: SessionDep) -> dict:
+    """``charts``: every chart the result feeds; ``missing``: the others with the reason;
+    ``views``: the chart boxes a page should draw, in order, with their default options (a
+    chart that cannot apply has no view)."""
     result = get_result(session, get_job(session, job_id))
     names = charts.available(result.kind, result.payload)
     missing = charts.missing(result.kind, result.payload)
+    base = f"/api/v1/jobs/{job_id}/charts"
     return {
-        "charts": [{"name": n, "href": f"/api/v1/jobs/{job_id}/charts/{n}"} for n in names],
+        "charts": [{"name": n, "href": f"{base}/{n}"} for n in names],
         "missing": [{"name": n, "reason": reason} for n, reason in missing.items()],
+        "views": [
+            {
+                "id": v.id,
+                "chart": v.chart,
+                "href": f"{base}/{v.chart}{v.query}",
+                "title": v.title,
+                "label": v.label,
+                "wide": v.wide,
+                "tall": v.tall,
+            }
+            for v in charts.views(result.kind, result.payload)
+        ],  # fmt: skip
     }
 
 
