@@ -20,10 +20,10 @@ Assumptions (stated again in every result's ``assumptions``):
   at N0) or *rescaled*: its dynamic part, the load minus the mean of its branch (upstroke or
   downstroke, the rigid-rod static card), scaled by (N/N0)². Validity: ±10 % of N0 with a fixed
   card, 0.7–1.2 N0 rescaled (rigid rods; the motor at most 20 % above base frequency).
-- **Fluid load** scaled by s on the upstroke branch: PRL' = PRL_down(x) + s·(PRL_up(x) − PRL_down(x))
-  at each position x, the downstroke (rods only) unchanged; the unit re-balanced at the same
-  counterbalance fraction of its minimum-peak balance (the counterweights, and with them the
-  rotary inertia when it is estimated from them, follow).
+- **Fluid load** scaled by s on the upstroke branch, at each position x
+  PRL' = PRL_down(x) + s·(PRL_up(x) − PRL_down(x)), the downstroke (rods only) unchanged; the
+  unit re-balanced at the same counterbalance fraction of its minimum-peak balance (the
+  counterweights, and with them the rotary inertia when it is estimated from them, follow).
 """
 
 from __future__ import annotations
@@ -346,7 +346,7 @@ def pumping_speed_sweep(
         raise ValueError("factors must be a non-empty list of speed factors [-]")
     for i, k in enumerate(values):
         if not (math.isfinite(k) and 0 < k <= 3.0):
-            raise ValueError(f"factors[{i}] = {k!r} is outside the allowed range (0, 3] [-]")
+            raise ValueError(f"factors[{i}] = {k:g} is outside the allowed range (0, 3] [-]")
     base = scenario or well_to_scenario(config)
     spm0 = strokes_per_minute_of(config)
     validity = VALIDITY[card]
@@ -485,7 +485,7 @@ def energy_vs_fluid_load(
         raise ValueError("scales must be a non-empty list of fluid-load factors [-]")
     for i, k in enumerate(values):
         if not (math.isfinite(k) and 0 < k <= 5.0):
-            raise ValueError(f"scales[{i}] = {k!r} is outside the allowed range (0, 5] [-]")
+            raise ValueError(f"scales[{i}] = {k:g} is outside the allowed range (0, 5] [-]")
     base = scenario or well_to_scenario(config)
     base_load = well_load(config)
     rating = gearbox_rating(config)

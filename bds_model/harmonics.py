@@ -206,9 +206,7 @@ def margin_of(name: str, omega: float, band: BeltModeBand) -> Margin:
     return Margin(name, omega, 0.0, "inside")
 
 
-def harmonic_margins(
-    s: Scenario, spm: float, *, spm_range=None, preloads=None
-) -> HarmonicMargins:
+def harmonic_margins(s: Scenario, spm: float, *, spm_range=None, preloads=None) -> HarmonicMargins:
     """Excitation lines against pumping speed and their margins to the belt mode.
 
     Parameters
