@@ -227,6 +227,32 @@ def test_full_report_shows_progress_then_charts_and_the_apis_numbers(
     )
 
 
+def test_card_well_report_draws_every_listed_chart_and_no_empty_box(ui, screenshot_dir):
+    wells = api_json(ui, "wells?limit=50")["items"]
+    well = next(w for w in wells if w["name"] == example_wells()[0].name)
+    ui.goto(f"/wells/{well['id']}")
+    ui.get_by_label("Resolution").select_option("quick")
+    ui.get_by_role("button", name="Run full report").click()
+    expect(ui.locator("#results")).to_be_visible(timeout=REPORT_TIMEOUT)
+    job_id = ui.locator("#results").get_attribute("data-job")
+    listing = api_json(ui, f"jobs/{job_id}/charts")
+    expected = {"card", "gearbox_torque", "harmonic_margin", "pumping_speed",
+                "energy_vs_fluid_load", "energy_vs_preload", "time_series"}  # fmt: skip
+    assert {v["chart"] for v in listing["views"]} == expected
+    boxes = ui.locator("#results .chart")
+    expect(boxes).to_have_count(len(listing["views"]))
+    for i in range(len(listing["views"])):
+        expect(boxes.nth(i).locator("svg.main-svg").first).to_be_attached(timeout=30_000)
+        assert boxes.nth(i).get_attribute("data-state") == "drawn"  # no message, no blank box
+    assert {"card as measured", "as the model uses it (24-harmonic torque fit)"} <= legend_names(
+        ui, "#chart-card"
+    )
+    assert "reducer rating" in legend_names(ui, "#chart-gearbox-torque")
+    assert "this well" in legend_names(ui, "#chart-harmonic-margin")
+    expect(ui.locator("#charts-missing")).to_contain_text("amplitude frequency")
+    shoot(ui, screenshot_dir, "well-card-report")
+
+
 # ---- batch, compare, paper --------------------------------------------------------------------
 def test_batch_from_the_fleet_shows_progress_and_fills_the_row(ui, synthetic_well, screenshot_dir):
     ui.goto("/")
