@@ -20,7 +20,9 @@ from app import charts, paper_views
 from app.jobs import tasks
 from app.schemas import example_wells
 from bds_model.figures import run_figure
+from bds_model.integrate import belt_mode_frequency
 from bds_model.jumps import sweep_verdict
+from bds_model.well import well_summary, well_to_scenario
 
 SYNTHETIC_LOAD = {"kind": "synthetic", "M0": -1000.0, "M1": 1000.0, "M2": 4200.0, "omega_f": 1.0}
 SMALL_REPORT = {
@@ -337,6 +339,11 @@ def test_chart_endpoints_take_options_and_pages_serve_figures(client):
     charts_url = f"/api/v1/jobs/{job['id']}/charts"
     listing = client.get(charts_url).json()
     assert [c["name"] for c in listing["charts"]] == ["energy_vs_preload"]
+    assert listing["views"] == [
+        {"id": "energy_vs_preload", "chart": "energy_vs_preload",
+         "href": f"{charts_url}/energy_vs_preload", "title": "Energy against preload",
+         "label": "Energy consumption against preload", "wide": True, "tall": False}
+    ]  # fmt: skip
     reasons = {m["name"]: m["reason"] for m in listing["missing"]}
     assert reasons["time_series"] == charts.NO_SIMULATION
     figure = client.get(f"{charts_url}/energy_vs_preload").json()
@@ -356,3 +363,90 @@ def test_chart_endpoints_take_options_and_pages_serve_figures(client):
     assert savings["data"][0]["y"] == ["charts"]
     assert savings["data"][0]["x"] == [rec["yearly_money_saving"]]
     assert client.get("/paper/nope/figure.json").status_code == 404
+
+
+# ---- card-driven wells -----------------------------------------------------------------------
+CARD_CHARTS = {"card", "gearbox_torque", "harmonic_margin", "pumping_speed",
+               "energy_vs_fluid_load"}  # fmt: skip
+CARD_TRACES = {
+    "card": {"card as measured", "as the model uses it (24-harmonic torque fit)"},
+    "gearbox_torque": {"net gearbox torque (Eq. 15)", "rod load TF·(PRL − B_W)",
+                       "counterbalance −M_C sin(θ − τ)", "reducer rating"},
+    "harmonic_margin": {"crank harmonics 1–", "motor shaft 1x, 2x", "driven shaft 1x, 2x",
+                        "belt pass 1x, 2x, 3x", "this well", "belt mode "},
+    "pumping_speed": {"loss [%]", "energy lost [kWh/day]", "slip utilisation max|Fe|/Fe_max [-]",
+                      "motor-pulley speed amplitude A_ω1 [rad/s]"},
+    "energy_vs_fluid_load": {"loss", "slip utilisation", "this well"},
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def card_reports() -> dict:
+    """Full reports of every example well (all card-driven) at the default resolution."""
+    return {
+        w.name: (w, tasks.full_report(w.model_dump(mode="json"), {}, lambda f, m="": None))
+        for w in example_wells()
+    }
+
+
+def test_card_reports_draw_every_card_chart_with_data(card_reports):
+    for name, (_, report) in card_reports.items():
+        assert CARD_CHARTS | {"energy_vs_preload", "time_series"} == set(
+            charts.available("full_report", report)
+        ), name
+        assert set(charts.missing("full_report", report)) == {
+            "amplitude_frequency", "stiffness_amplitude", "energy_vs_load"
+        }  # fmt: skip
+        views = [v.chart for v in charts.views("full_report", report)]
+        assert set(views) == CARD_CHARTS | {"energy_vs_preload", "time_series"}
+        for chart in CARD_CHARTS:
+            figure = charts.figure("full_report", report, chart)
+            assert_well_formed(figure)
+            assert figure["data"], (name, chart)
+            names = {t["name"] for t in named_traces(figure)}
+            for wanted in CARD_TRACES[chart]:  # a name, or the start of one
+                assert any(n.startswith(wanted) for n in names), (name, chart, wanted, names)
+            for t in figure["data"]:
+                assert any(v is not None for v in t["y"]), (name, chart, t["name"])
+
+
+def test_card_report_studies_are_the_wells_own_figures(card_reports):
+    for name, (well, report) in card_reports.items():
+        sections = report["sections"]
+        own_loss = sections["recommend"]["result"]["current_loss_percent"]
+        speed = next(p for p in sections["pumping_speed"]["result"]["points"] if p["factor"] == 1)
+        fluid = next(p for p in sections["fluid_load"]["result"]["points"] if p["scale"] == 1)
+        assert speed["loss_percent"] == pytest.approx(own_loss, rel=1e-6), name
+        assert fluid["loss_percent"] == pytest.approx(own_loss, rel=1e-6), name
+        glance = well_summary(well)
+        assert fluid["peak_percent_of_rating"] == pytest.approx(
+            100 * glance.peak_torque / glance.gearbox_rating, rel=1e-12
+        )
+        assert sections["card_load"]["result"]["peak"] == glance.peak_torque
+        band = sections["harmonic_margin"]["result"]["band"]
+        assert band["low"] <= belt_mode_frequency(well_to_scenario(well)) <= band["high"], name
+        # the margin chart draws the band it was given and states the smallest margin
+        figure = charts.figure("full_report", report, "harmonic_margin")
+        band_trace = next(t for t in figure["data"] if t["name"].startswith("belt mode"))
+        assert min(band_trace["y"]) == band["low"] and max(band_trace["y"]) == band["high"]
+        smallest = sections["harmonic_margin"]["result"]["smallest"]["name"]
+        assert smallest in figure["layout"]["annotations"][0]["text"].replace("<br>", " ")
+
+
+def test_pumping_speed_chart_shows_validity_and_assumptions(card_reports):
+    _, report = next(iter(card_reports.values()))
+    result = report["sections"]["pumping_speed"]["result"]
+    figure = charts.figure("full_report", report, "pumping_speed")
+    valid = next(s for s in figure["layout"]["shapes"] if s.get("name") == "valid range")
+    assert (valid["x0"], valid["x1"]) == tuple(result["validity_spm"])
+    notes = figure["layout"]["annotations"][0]["text"].replace("<br>", " ")
+    assert "VFD" in notes and "slip rpm" in notes and "(N/N0)²" in notes
+    loss = next(t for t in figure["data"] if t["name"] == "loss [%]")
+    symbols = loss["marker"]["symbol"]
+    assert symbols == ["circle" if p["valid"] else "circle-open" for p in result["points"]]
+
+
+def test_synthetic_report_lists_no_card_chart(report):
+    assert not CARD_CHARTS & set(charts.available("full_report", report))
+    assert CARD_CHARTS <= set(charts.missing("full_report", report))
+    assert charts.missing("full_report", report)["card"] == charts.NO_CARD
