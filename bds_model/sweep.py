@@ -29,6 +29,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import asdict, dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -60,6 +61,7 @@ UNITS = {
     "mean_omega2": "rad/s",
 }
 assert tuple(UNITS) == kernel.MEASURE_NAMES
+MEAN_OMEGA2 = kernel.MEASURE_NAMES.index("mean_omega2")
 MAX_FREQUENCIES = 1000
 SETTLE_DECAYS = 12.0  # decay times simulated before measuring a quasi-periodic point [-]
 FIRST_POINT_FACTOR = 4.0  # the first point starts from the quasi-static state: settle longer
@@ -222,13 +224,14 @@ def inertia_period(s: Scenario, omega2: float) -> float:
     return 2 * math.pi / (per_rad * max(omega2, 1e-9))
 
 
-def frozen_inertia(s: Scenario, phase: float, omega2: float) -> Scenario:
+def frozen_inertia(s: Scenario, phase: float, omega2: float, build: bool = True):
     """The drive with J_bs frozen at inertia phase ``phase`` [rad] (J constant, J' as a torque).
 
     Paper form: J = J_b0 + J_b1 sin(x), x = k_J θ2 + φ_J; crank form: J = J(θc). The term
     −½ J'(θ2) ω2² of Eq. 1 becomes the constant driven-pulley torque ½ J' ω2² at the driven speed
     ``omega2`` [rad/s], carried as a crank-torque offset i_box·½ J' ω2² (exact where η_box = 1,
-    as in `paper` fidelity).
+    as in `paper` fidelity). With ``build=False`` only the frozen J_b0 and M0 are returned (a
+    namespace), without validating a new Scenario.
     """
     if s.crank_inertia is None:
         J = s.J_b0 + s.J_b1 * math.sin(phase)
@@ -236,29 +239,29 @@ def frozen_inertia(s: Scenario, phase: float, omega2: float) -> Scenario:
     else:
         J = float(s.crank_inertia(phase))
         slope = float(s.crank_inertia.derivative(phase)) / s.i_box
-    offset = s.i_box * 0.5 * slope * omega2**2
-    return s.replace(J_b0=J, J_b1=0.0, crank_inertia=None, M0=s.M0 + offset)
+    M0 = s.M0 + s.i_box * 0.5 * slope * omega2**2
+    if not build:
+        return SimpleNamespace(J_b0=J, M0=M0)
+    return s.replace(J_b0=J, J_b1=0.0, crank_inertia=None, M0=M0)
 
 
-def _envelope(samples: np.ndarray) -> tuple[float, float, float]:
-    """Mean, min and max over the cycle of a function sampled at uniform phases.
+def _envelope(samples: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean, min and max over the cycle of functions sampled at uniform phases (rows).
 
     Trigonometric interpolation through the samples (the Nyquist term halved for an even
     count), evaluated at ENVELOPE_SAMPLES phases; the envelope also holds every sample.
     """
-    k = samples.size
+    k = samples.shape[0]
     if k == 1:
-        v = float(samples[0])
-        return v, v, v
-    coefficients = np.fft.rfft(samples)
+        return samples[0], samples[0], samples[0]
+    n = max(ENVELOPE_SAMPLES, 2 * k)
+    coefficients = np.fft.rfft(samples, axis=0)
     if k % 2 == 0:
         coefficients[-1] *= 0.5
-    fine = np.fft.irfft(coefficients, n=max(ENVELOPE_SAMPLES, 2 * k)) * (
-        max(ENVELOPE_SAMPLES, 2 * k) / k
-    )
-    low = min(float(fine.min()), float(samples.min()))
-    high = max(float(fine.max()), float(samples.max()))
-    return float(samples.mean()), low, high
+    fine = np.fft.irfft(coefficients, n=n, axis=0) * (n / k)
+    low = np.minimum(fine.min(axis=0), samples.min(axis=0))
+    high = np.maximum(fine.max(axis=0), samples.max(axis=0))
+    return samples.mean(axis=0), low, high
 
 
 @dataclass(frozen=True)
@@ -279,27 +282,53 @@ def _failed_point() -> _Point:
     return _Point(nan, nan, nan, nan, False, 0, ok=False)
 
 
-class _Driver:
-    """Measures one drive at one frequency from a carried state (J as the scenario has it)."""
+@dataclass(frozen=True)
+class _Frequency:
+    """One frequency's kernel inputs: steps per load period and the parameter vector."""
 
-    def __init__(self, fidelity: str, dt: float | None):
+    scenario: Scenario
+    steps: int
+    p: np.ndarray
+    load_table: np.ndarray
+    j_table: np.ndarray
+
+    @classmethod
+    def build(cls, s: Scenario, fidelity: str, dt: float | None) -> _Frequency:
+        period = 2 * math.pi / s.omega_f
+        dt_max = dt if dt is not None else min(1e-3, period / 80)
+        steps = max(8, math.ceil(period / dt_max - 1e-9))
+        check_time_step(s, period / steps)
+        return cls(s, steps, *parameter_vector(s, fidelity, 0.0))
+
+    @property
+    def period(self) -> float:
+        return 2 * math.pi / self.scenario.omega_f
+
+    def frozen(self, phase: float, omega2: float) -> tuple[np.ndarray, np.ndarray]:
+        """(p, j_table) with J_bs frozen at inertia phase ``phase``: what
+        ``parameter_vector(frozen_inertia(scenario, phase, omega2))`` gives, without building
+        the scenario (a test holds the two equal)."""
+        frozen = frozen_inertia(self.scenario, phase, omega2, build=False)
+        p = self.p.copy()
+        p[dyn.P_M0] = frozen.M0
+        p[dyn.P_J_MEAN] = frozen.J_b0
+        return p, np.array([[frozen.J_b0, 0.0], [frozen.J_b0, 0.0]])
+
+
+class _Driver:
+    """Measures one drive at one frequency from a carried state (J as the vector has it)."""
+
+    def __init__(self, fidelity: str):
         self.fidelity = fidelity
-        self.dt = dt
         self.state: np.ndarray | None = None
         self.inertia_phase = 0.0  # x = κ θ2 + x0 at the carried state's θ2 = 0 [rad]
         self.kappa = 0.0  # κ of the last run [1/rad]
 
-    def _steps(self, s: Scenario) -> int:
-        period = 2 * math.pi / s.omega_f
-        dt_max = self.dt if self.dt is not None else min(1e-3, period / 80)
-        steps = max(8, math.ceil(period / dt_max - 1e-9))
-        check_time_step(s, period / steps)
-        return steps
-
-    def _vector(self, s: Scenario):
-        p, load_table, j_table = parameter_vector(s, self.fidelity, 0.0)
-        if self.state is None:
-            self.state = operating_point(s, self.fidelity)
+    def _carry(self, p: np.ndarray, initial) -> bool:
+        """Prepare the carried state (``initial()`` the first time); True at the first point."""
+        first = self.state is None
+        if first:
+            self.state = initial()
             self.inertia_phase = p[dyn.P_J_X0]
         else:  # θ2 back to 0 with the inertia phase carried on, so J_bs is continuous
             x = self.inertia_phase + self.kappa * self.state[dyn.I_THETA2]
@@ -308,18 +337,23 @@ class _Driver:
         p[dyn.P_J_X0] = self.inertia_phase
         self.kappa = p[dyn.P_J_KAPPA]
         self.state[dyn.I_E_MOTOR :] = 0.0  # energy quadratures are not needed here
-        return p, load_table, j_table
+        return first
 
-    def periodic(self, s: Scenario, rtol: float, max_time: float) -> _Point:
-        """Integrate whole periods until the amplitudes converge (J constant)."""
-        first = self.state is None
-        steps = self._steps(s)
-        p, load_table, j_table = self._vector(s)
-        period = 2 * math.pi / s.omega_f
-        periods = max(4, math.ceil(max_time * (FIRST_POINT_FACTOR if first else 1) / period))
+    def periodic(self, f: _Frequency, rtol: float, max_time: float, frozen=None) -> _Point:
+        """Integrate whole periods until the amplitudes converge (J constant or frozen).
+
+        ``frozen`` = (p, j_table, initial): the frozen-J vector and its initial state.
+        """
+        if frozen is None:
+            p, j_table = f.p.copy(), f.j_table
+            initial = lambda: operating_point(f.scenario, self.fidelity)  # noqa: E731
+        else:
+            p, j_table, initial = frozen
+        first = self._carry(p, initial)
+        periods = max(4, math.ceil(max_time * (FIRST_POINT_FACTOR if first else 1) / f.period))
         out = np.empty((periods, kernel.N_MEAS))
         status, measured, converged, error = kernel.run_periods(
-            self.state, steps, periods, p, load_table, j_table, rtol, 3, 0, out
+            self.state, f.steps, periods, p, f.load_table, j_table, rtol, 3, 0, out
         )
         if status != dyn.STATUS_OK or measured == 0:
             return _failed_point()
@@ -327,19 +361,17 @@ class _Driver:
         scatter = np.abs(last) * (error if math.isfinite(error) else 1.0)
         return _Point(last.copy(), last.copy(), last.copy(), scatter, bool(converged), measured)
 
-    def quasi_periodic(self, s: Scenario, j_periods: float, mean_rtol: float) -> _Point:
+    def quasi_periodic(self, f: _Frequency, j_periods: float, mean_rtol: float) -> _Point:
         """Settle, then measure every load period over ``j_periods`` inertia periods."""
-        first = self.state is None
-        steps = self._steps(s)
-        p, load_table, j_table = self._vector(s)
-        period = 2 * math.pi / s.omega_f
-        settle = SETTLE_DECAYS * decay_time(s) * (FIRST_POINT_FACTOR if first else 1)
-        settle_periods = math.ceil(settle / period)
-        span = j_periods * inertia_period(s, float(self.state[dyn.I_OMEGA2]))
-        windows = max(MIN_WINDOWS, BLOCKS * math.ceil(span / period / BLOCKS))
+        p = f.p.copy()
+        first = self._carry(p, lambda: operating_point(f.scenario, self.fidelity))
+        settle = SETTLE_DECAYS * decay_time(f.scenario) * (FIRST_POINT_FACTOR if first else 1)
+        settle_periods = math.ceil(settle / f.period)
+        span = j_periods * inertia_period(f.scenario, float(self.state[dyn.I_OMEGA2]))
+        windows = max(MIN_WINDOWS, BLOCKS * math.ceil(span / f.period / BLOCKS))
         out = np.empty((windows, kernel.N_MEAS))
         status, measured, _, _ = kernel.run_periods(
-            self.state, steps, settle_periods + windows, p, load_table, j_table, 0.0, 0,
+            self.state, f.steps, settle_periods + windows, p, f.load_table, f.j_table, 0.0, 0,
             settle_periods, out,
         )  # fmt: skip
         if status != dyn.STATUS_OK or measured < windows:
@@ -355,31 +387,37 @@ class _Driver:
 class _FrozenDriver:
     """One periodic driver per inertia phase; the point is their mean and envelope."""
 
-    def __init__(self, fidelity: str, dt: float | None, samples: int):
+    def __init__(self, fidelity: str, samples: int):
+        self.fidelity = fidelity
         self.phases = 2 * math.pi * np.arange(samples) / samples
-        self.drivers = [_Driver(fidelity, dt) for _ in range(samples)]
+        self.drivers = [_Driver(fidelity) for _ in range(samples)]
         self.omega2: list[float | None] = [None] * samples
 
     @property
     def state(self):
         return self.drivers[0].state
 
-    def periodic(self, s: Scenario, rtol: float, max_time: float) -> _Point:
-        results = []
+    def periodic(self, f: _Frequency, rtol: float, max_time: float) -> _Point:
+        means, scatter, converged, windows = [], [], True, 0
         for k, (phase, driver) in enumerate(zip(self.phases, self.drivers, strict=True)):
             if self.omega2[k] is None:  # the quasi-static speed of the unfrozen drive
-                self.omega2[k] = float(operating_point(s, driver.fidelity)[dyn.I_OMEGA2])
-            point = driver.periodic(frozen_inertia(s, phase, self.omega2[k]), rtol, max_time)
+                self.omega2[k] = float(operating_point(f.scenario, self.fidelity)[dyn.I_OMEGA2])
+            omega2 = self.omega2[k]
+            p, j_table = f.frozen(phase, omega2)
+
+            def initial(phase=phase, omega2=omega2):
+                return operating_point(frozen_inertia(f.scenario, phase, omega2), self.fidelity)
+
+            point = driver.periodic(f, rtol, max_time, (p, j_table, initial))
             if not point.ok:
                 return point
-            self.omega2[k] = float(point.mean[kernel.MEASURE_NAMES.index("mean_omega2")])
-            results.append(point)
-        means = np.array([r.mean for r in results])
-        stats = np.array([_envelope(means[:, j]) for j in range(kernel.N_MEAS)])
-        scatter = np.max([r.scatter for r in results], axis=0)
-        converged = all(r.converged for r in results)
-        windows = sum(r.windows for r in results)
-        return _Point(stats[:, 0], stats[:, 1], stats[:, 2], scatter, converged, windows)
+            self.omega2[k] = float(point.mean[MEAN_OMEGA2])
+            means.append(point.mean)
+            scatter.append(point.scatter)
+            converged &= point.converged
+            windows += point.windows
+        mean, low, high = _envelope(np.array(means))
+        return _Point(mean, low, high, np.max(scatter, axis=0), converged, windows)
 
 
 def floquet_at(s: Scenario, state: np.ndarray, fidelity: str):
@@ -414,13 +452,13 @@ class _Plan:
     j_samples: int
 
 
-def _measure(driver, s: Scenario, plan: _Plan) -> _Point:
+def _measure(driver, f: _Frequency, plan: _Plan) -> _Point:
     if plan.mode == "direct":
-        return driver.quasi_periodic(s, plan.j_periods, plan.mean_rtol)
-    return driver.periodic(s, plan.rtol, plan.max_time)
+        return driver.quasi_periodic(f, plan.j_periods, plan.mean_rtol)
+    return driver.periodic(f, plan.rtol, plan.max_time)
 
 
-def _sweep_direction(base, variable, grid, direction, driver, plan, progress, floquet):
+def _sweep_direction(base, variable, grid, direction, driver, plan, dt, progress, floquet):
     n = grid.size
     order = range(n) if direction == "up" else range(n - 1, -1, -1)
     stats = {key: np.full((n, kernel.N_MEAS), np.nan) for key in ("mean", "low", "high", "scat")}
@@ -431,7 +469,7 @@ def _sweep_direction(base, variable, grid, direction, driver, plan, progress, fl
     for done, i in enumerate(order):
         progress.step(done, n, f"{direction} sweep: {variable} = {grid[i]:.4g} rad/s")
         s = base.replace(**{variable: float(grid[i])})
-        point = _measure(driver, s, plan)
+        point = _measure(driver, _Frequency.build(s, driver.fidelity, dt), plan)
         if not point.ok:
             failed_at = float(grid[i])
             break
@@ -581,15 +619,15 @@ def amplitude_frequency(
     plan = _plan(scenario, variable, inertia, rtol, max_time, j_periods, mean_rtol, j_samples)
     grid = _validate(scenario, variable, directions, frequencies, floquet, plan.mode)
     if plan.mode == "frozen":
-        driver = _FrozenDriver(fidelity, dt, plan.j_samples)
+        driver = _FrozenDriver(fidelity, plan.j_samples)
     else:
-        driver = _Driver(fidelity, dt)
+        driver = _Driver(fidelity)
     tracker = Progress(progress, cancel)
     curves = {}
     for k, direction in enumerate(directions):
         part = tracker.part(k / len(directions), 1 / len(directions))
         curves[direction] = _sweep_direction(
-            scenario, variable, grid, direction, driver, plan, part, floquet
+            scenario, variable, grid, direction, driver, plan, dt, part, floquet
         )
     return _finish(scenario, variable, grid, fidelity, curves, plan)
 

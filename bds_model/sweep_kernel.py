@@ -22,6 +22,7 @@ few belt-mode decay times) instead of a fixed allowance.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 from numba import njit
@@ -29,6 +30,26 @@ from numba import njit
 from . import dynamics as dyn
 
 FAST = dyn.FAST
+
+
+def _drop_stale_cache() -> None:
+    """Delete this module's numba cache when dynamics.py is newer than it.
+
+    Numba keys a cached function on its own source file only, but these kernels compile
+    dynamics.rhs_kernel into themselves: after a change to the model they would keep running
+    the old right-hand side. Runs at import, before any kernel here is loaded.
+    """
+    here = Path(__file__)
+    changed = Path(dyn.__file__).stat().st_mtime
+    for cached in (here.parent / "__pycache__").glob(f"{here.stem}.*.nb[ic]"):
+        try:
+            if cached.stat().st_mtime < changed:
+                cached.unlink()
+        except OSError:  # another process removed it first
+            pass
+
+
+_drop_stale_cache()
 
 # ---- per-period measures, columns of the amplitude rows --------------------------------------
 MEASURE_NAMES = (
@@ -128,35 +149,6 @@ def harmonic_basis(n):
 
 
 @njit(cache=True, fastmath=FAST, nogil=True)
-def _step(t, dt, y, p, load_table, j_table, guess, k1, k2, k3, k4, tmp, diag, scratch):
-    """One classical RK4 step in place (the stages of dynamics.rk4_integrate); diag at (t, y)."""
-    n = y.size
-    h2 = 0.5 * dt
-    dyn.rhs_kernel(t, y, p, load_table, j_table, guess, k1, diag)
-    for i in range(n):
-        tmp[i] = y[i] + h2 * k1[i]
-    dyn.rhs_kernel(t + h2, tmp, p, load_table, j_table, guess, k2, scratch)
-    for i in range(n):
-        tmp[i] = y[i] + h2 * k2[i]
-    dyn.rhs_kernel(t + h2, tmp, p, load_table, j_table, guess, k3, scratch)
-    for i in range(n):
-        tmp[i] = y[i] + dt * k3[i]
-    dyn.rhs_kernel(t + dt, tmp, p, load_table, j_table, guess, k4, scratch)
-    finite = True
-    for i in range(n):
-        y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        if not math.isfinite(y[i]):
-            finite = False
-    if p[dyn.P_GROSS_SLIP] > 0.0:
-        u_max = p[dyn.P_U_MAX]
-        if y[dyn.I_U] > u_max:
-            y[dyn.I_U] = u_max
-        elif y[dyn.I_U] < -u_max:
-            y[dyn.I_U] = -u_max
-    return finite
-
-
-@njit(cache=True, fastmath=FAST, nogil=True)
 def run_periods(y, steps, periods, p, load_table, j_table, rtol, min_periods, measure_from, out):
     """Integrate up to ``periods`` load periods of ``steps`` RK4 steps each, in place on ``y``.
 
@@ -190,15 +182,15 @@ def run_periods(y, steps, periods, p, load_table, j_table, rtol, min_periods, me
     error : float
         Estimated remaining relative error of the last row's amplitudes [-] (inf when unknown).
     """
-    n_state = y.size
-    k1 = np.empty(n_state)
-    k2 = np.empty(n_state)
-    k3 = np.empty(n_state)
-    k4 = np.empty(n_state)
-    tmp = np.empty(n_state)
-    n_diag = dyn.N_DIAG
-    diag = np.empty(n_diag)
-    scratch = np.empty(n_diag)
+    n = dyn.N_STATE  # a compile-time constant: the stage loops unroll as in rk4_integrate
+    state = y.copy()  # a local copy keeps the stepping loop free of aliasing (written back)
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    tmp = np.empty(n)
+    diag = np.empty(dyn.N_DIAG)
+    scratch = np.empty(dyn.N_DIAG)
     guess = dyn.scratch_state()
     buffer = np.empty((steps + 1, N_BUFFER))
     work = np.empty((steps, 3))
@@ -206,36 +198,68 @@ def run_periods(y, steps, periods, p, load_table, j_table, rtol, min_periods, me
     R1 = p[dyn.P_R1]
     R2 = p[dyn.P_R2]
     dt = 2.0 * math.pi / p[dyn.P_OMEGA_F] / steps
-    armed = y[dyn.I_OMEGA2] > p[dyn.P_OMEGA_ARM]
+    h2 = 0.5 * dt
+    clamp = p[dyn.P_GROSS_SLIP] > 0.0
+    u_max = p[dyn.P_U_MAX]
+    omega_arm = p[dyn.P_OMEGA_ARM]
+    armed = state[dyn.I_OMEGA2] > omega_arm
     measured = 0
     previous_change = math.inf
     error = math.inf
+    status = dyn.STATUS_OK
+    converged = False
     for period in range(periods):
         record = period >= measure_from
         for step in range(steps):
+            # the stages of dynamics.rk4_integrate; t_next is the next step's t exactly, so the
+            # kernel's load cache hits
             t = step * dt
+            t_next = (step + 1) * dt
             if record:
-                buffer[step, B_DELTA] = y[dyn.I_DELTA]
-                buffer[step, B_THETA2] = y[dyn.I_THETA2]
-                buffer[step, B_OMEGA1] = y[dyn.I_OMEGA1]
-                buffer[step, B_OMEGA2] = y[dyn.I_OMEGA2]
-            ok = _step(t, dt, y, p, load_table, j_table, guess, k1, k2, k3, k4, tmp, diag, scratch)
+                buffer[step, B_DELTA] = state[dyn.I_DELTA]
+                buffer[step, B_THETA2] = state[dyn.I_THETA2]
+                buffer[step, B_OMEGA1] = state[dyn.I_OMEGA1]
+                buffer[step, B_OMEGA2] = state[dyn.I_OMEGA2]
+            dyn.rhs_kernel(t, state, p, load_table, j_table, guess, k1, diag)
             if record:
-                buffer[step, B_K1] = diag[dyn.D_K1]  # diag is at the step's start (t, y)
-            if not ok:
-                return dyn.STATUS_NONFINITE, measured, False, error
-            if y[dyn.I_OMEGA2] > p[dyn.P_OMEGA_ARM]:
+                buffer[step, B_K1] = diag[dyn.D_K1]
+            for i in range(n):
+                tmp[i] = state[i] + h2 * k1[i]
+            dyn.rhs_kernel(t + h2, tmp, p, load_table, j_table, guess, k2, scratch)
+            for i in range(n):
+                tmp[i] = state[i] + h2 * k2[i]
+            dyn.rhs_kernel(t + h2, tmp, p, load_table, j_table, guess, k3, scratch)
+            for i in range(n):
+                tmp[i] = state[i] + dt * k3[i]
+            dyn.rhs_kernel(t_next, tmp, p, load_table, j_table, guess, k4, scratch)
+            finite = True
+            for i in range(n):
+                state[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+                if not math.isfinite(state[i]):
+                    finite = False
+            if clamp:
+                if state[dyn.I_U] > u_max:
+                    state[dyn.I_U] = u_max
+                elif state[dyn.I_U] < -u_max:
+                    state[dyn.I_U] = -u_max
+            if not finite:
+                status = dyn.STATUS_NONFINITE
+                break
+            if state[dyn.I_OMEGA2] > omega_arm:
                 armed = True
-            elif armed and y[dyn.I_OMEGA2] <= 0.0:
-                return dyn.STATUS_SLIDING_FAILURE, measured, False, error
+            elif armed and state[dyn.I_OMEGA2] <= 0.0:
+                status = dyn.STATUS_SLIDING_FAILURE
+                break
+        if status != dyn.STATUS_OK:
+            break
         if not record:
             continue
-        dyn.rhs_kernel(steps * dt, y, p, load_table, j_table, guess, tmp, scratch)
-        buffer[steps, B_DELTA] = y[dyn.I_DELTA]
-        buffer[steps, B_THETA2] = y[dyn.I_THETA2]
+        dyn.rhs_kernel(steps * dt, state, p, load_table, j_table, guess, tmp, scratch)
+        buffer[steps, B_DELTA] = state[dyn.I_DELTA]
+        buffer[steps, B_THETA2] = state[dyn.I_THETA2]
         buffer[steps, B_K1] = scratch[dyn.D_K1]
-        buffer[steps, B_OMEGA1] = y[dyn.I_OMEGA1]
-        buffer[steps, B_OMEGA2] = y[dyn.I_OMEGA2]
+        buffer[steps, B_OMEGA1] = state[dyn.I_OMEGA1]
+        buffer[steps, B_OMEGA2] = state[dyn.I_OMEGA2]
         row = out[measured]
         period_measures(buffer, steps, R1, R2, basis, work, row)
         measured += 1
@@ -254,5 +278,8 @@ def run_periods(y, steps, periods, p, load_table, j_table, rtol, min_periods, me
         error = max(change, change * rho / (1.0 - rho)) if measured >= 3 else math.inf
         previous_change = change
         if measured >= min_periods and error <= rtol:
-            return dyn.STATUS_OK, measured, True, error
-    return dyn.STATUS_OK, measured, False, error
+            converged = True
+            break
+    for i in range(n):
+        y[i] = state[i]
+    return status, measured, converged and status == dyn.STATUS_OK, error

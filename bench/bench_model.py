@@ -4,9 +4,8 @@
 
 Reports, for the `sec323` case: RK4 steps per second of the compiled kernel (per core, CPU
 time), the time to simulate 60 s of physical time, scipy solve_ivp (DOP853, LSODA) tuned to the
-accuracy RK4 reaches at the default step, the full amplitude-frequency curve (80 frequencies,
-up and down) compiled vs scipy, shooting/Floquet per frequency vs brute-force settling, and a
-full recommendation (25 preloads, sec41).
+accuracy RK4 reaches at the default step, shooting/Floquet at one frequency vs settling, and a
+full recommendation (25 preloads, sec41). The amplitude-frequency curves: bench_sweep.py.
 """
 
 from __future__ import annotations
@@ -93,42 +92,21 @@ def section_simulation(t_end):
         print(f"| {name} | {setting} | {elapsed:.3f} | {error:.1e} | {elapsed / rk4_time:.0f}x |")
 
 
-def section_sweep(n_freq, with_scipy):
-    print(f"\n## Amplitude-frequency curve, sec323, {n_freq} frequencies up + down")
-    grid = np.linspace(20.0, 240.0, n_freq)
-    s = presets.load("sec323")
-    amplitude_frequency(s, grid[:2], rtol=2e-3)
-    compiled, curve = wall_time(lambda: amplitude_frequency(s, grid, rtol=2e-3))
-    print(f"compiled, J varies (ω_J = 1 rad/s): {compiled:.2f} s wall")
+def section_periodic_orbit():
+    """Shooting/Floquet at one frequency against settling by the sweep (J constant)."""
+    print("\n## One frequency, sec323 with J constant: shooting vs settling")
     sj = presets.load("sec323", J_b1=0.0)
-    const, _ = wall_time(lambda: amplitude_frequency(sj, grid))
-    print(f"compiled, J constant (rtol 1e-6): {const:.2f} s wall")
-    if with_scipy:
-        sub = grid[:: max(1, n_freq // 10)]
-        scipy_time, _ = wall_time(
-            lambda: amplitude_frequency(sj, sub, method="dop853", ivp_rtol=1e-7)
-        )
-        rk4_sub, _ = wall_time(lambda: amplitude_frequency(sj, sub))
-        print(f"J constant, {sub.size} frequencies: scipy DOP853 (rtol 1e-7) {scipy_time:.2f} s "
-              f"vs compiled {rk4_sub:.3f} s: {scipy_time / rk4_sub:.0f}x")  # fmt: skip
-    amplitude_frequency(sj, grid[:2], floquet=True)  # compile the shooting kernels once
-    floquet, _ = wall_time(lambda: amplitude_frequency(sj, grid, floquet=True))
-    print(
-        f"compiled with Floquet stability at every point: {floquet:.2f} s wall "
-        f"(+{(floquet - const) / (2 * n_freq) * 1e3:.1f} ms per point for shooting)"
-    )
-    # shooting alone vs brute-force settling at one frequency
-    state = operating_point(sj.replace(omega_f=160.0))
     s160 = sj.replace(omega_f=160.0)
+    state = operating_point(s160)
     floquet_at(s160, state, "paper")
     shoot, orbit = wall_time(lambda: floquet_at(s160, state, "paper"))
+    amplitude_frequency(s160, [160.0], directions=("up",))
     brute, _ = wall_time(lambda: amplitude_frequency(s160, [160.0], directions=("up",)))
     print(
-        f"one frequency from the quasi-static state: shooting {shoot * 1e3:.1f} ms "
+        f"from the quasi-static state: shooting {shoot * 1e3:.1f} ms "
         f"({orbit.iterations} Newton steps, |μ|max {np.max(np.abs(orbit.multipliers)):.3f}) "
-        f"vs brute-force settling {brute * 1e3:.1f} ms"
+        f"vs settling by the sweep driver {brute * 1e3:.1f} ms (curves: bench_sweep.py)"
     )
-    return curve
 
 
 def section_recommendation():
@@ -144,11 +122,11 @@ def section_recommendation():
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--quick", action="store_true", help="smaller sizes, no scipy sweep")
+    parser.add_argument("--quick", action="store_true", help="smaller sizes")
     args = parser.parse_args()
     print("# bds_model benchmark")
     section_simulation(10.0 if args.quick else 60.0)
-    section_sweep(20 if args.quick else 80, with_scipy=not args.quick)
+    section_periodic_orbit()
     section_recommendation()
 
 

@@ -7,7 +7,10 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).parent
-SCRIPTS = ("bench_model.py", "bench_periodic.py", "bench_dask_channel.py", "bench_batch.py")
+SCRIPTS = (
+    "bench_model.py", "bench_sweep.py", "bench_periodic.py", "bench_dask_channel.py",
+    "bench_batch.py",
+)  # fmt: skip
 
 if __name__ == "__main__":
     extra = sys.argv[1:]

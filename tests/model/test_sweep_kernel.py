@@ -99,3 +99,26 @@ def test_sliding_failure_is_reported():
     out = np.empty((20, kernel.N_MEAS))
     status, *_ = kernel.run_periods(y0.copy(), 400, 20, p, load_table, j_table, 0.0, 0, 0, out)
     assert status == dyn.STATUS_SLIDING_FAILURE
+
+
+def test_a_model_newer_than_the_compiled_driver_drops_its_cache():
+    # numba keys the cache on this module's file only; the driver compiles rhs_kernel in
+    import os
+    from pathlib import Path
+
+    cache = Path(kernel.__file__).parent / "__pycache__"
+    cache.mkdir(exist_ok=True)
+    stale, fresh = (
+        cache / "sweep_kernel.stale_probe-1.py311.nbi",
+        cache / "sweep_kernel.fresh_probe-1.py311.nbi",
+    )
+    model_time = Path(dyn.__file__).stat().st_mtime
+    for path, when in ((stale, model_time - 10), (fresh, model_time + 10)):
+        path.write_text("")
+        os.utime(path, (when, when))
+    try:
+        kernel._drop_stale_cache()
+        assert not stale.exists() and fresh.exists()
+    finally:
+        stale.unlink(missing_ok=True)
+        fresh.unlink(missing_ok=True)
