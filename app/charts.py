@@ -287,6 +287,30 @@ def _unconverged_trace(x: list, curves: dict, measure: str) -> list[dict]:
     ]  # fmt: skip
 
 
+CAPPED_NAME = "α at the wrap-angle cap (belt force beyond grip)"
+
+
+def _capped_trace(x: list, points: list[tuple[float, float]]) -> list[dict]:
+    """Points where the belt is at the wrap-angle cap for part of the cycle (MODEL.md §5.2)."""
+    if not points:
+        return []
+    return [
+        trace([p[0] for p in points], [p[1] for p in points], CAPPED_NAME, "markers",
+              marker={"symbol": "triangle-down-open", "size": 12, "color": COLORS["slip"]})
+    ]  # fmt: skip
+
+
+def _capped_points(x: list, curves: dict, measure: str) -> list[tuple[float, float]]:
+    points = []
+    for curve in curves.values():
+        capped = (curve.get("maximum") or {}).get("capped_fraction") or []
+        values = curve["values"].get(measure) or []
+        points += [
+            (f, v) for f, v, c in zip(x, values, capped, strict=False) if c and v is not None
+        ]
+    return points
+
+
 def _sweep_traces(result: dict, measure: str, unit: str) -> list[dict]:
     traces = []
     hover = f"%{{x:.3g}} rad/s<br>%{{y:.4g}} {unit}"
@@ -309,7 +333,8 @@ def _sweep_traces(result: dict, measure: str, unit: str) -> list[dict]:
         jumps = (curve.get("jumps") or {}).get(measure) or []
         if jumps:
             traces.append(jump_trace(jumps, f"jump ({direction} sweep)", style["line"]["color"]))
-    return traces + _unconverged_trace(x, curves, measure)
+    capped = _capped_trace(x, _capped_points(x, curves, measure))
+    return traces + _unconverged_trace(x, curves, measure) + capped
 
 
 def sweep_note(result: dict, measure: str) -> str:
@@ -578,19 +603,85 @@ def _series_name(series: dict) -> str:
     return f"{series['label']} ({sweep})" if sweep else series["label"]
 
 
+# plotly's default colour cycle: one colour per family member, shared by its up and down sweep
+PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
+
+
+def _rgba(hex_color: str, alpha: float) -> str:
+    r, g, b = (int(hex_color[i : i + 2], 16) for i in (1, 3, 5))
+    return f"rgba({r},{g},{b},{alpha})"
+
+
+def _panel_envelope(x: list, series: dict, name: str, color: str) -> list[dict]:
+    """The min–max envelope of a series where it differs from the mean (J varying)."""
+    low, high = series.get("low"), series.get("high")
+    if not low or not high or all(a == b for a, b in zip(low, high, strict=True)):
+        return []
+    label = f"{name}: min–max"
+    if series.get("sweep") == "down":  # dotted edges, so the up band stays readable
+        edge = {"color": color, "width": 1, "dash": "dot"}
+        return [trace(x, low, label, line=edge, legendgroup=label, showlegend=False,
+                      hoverinfo="skip"),
+                trace(x, high, label, line=edge, legendgroup=label, hoverinfo="skip")]  # fmt: skip
+    edge = {"color": color, "width": 0}
+    return [trace(x, low, label, line=edge, legendgroup=label, showlegend=False,
+                  hoverinfo="skip"),
+            trace(x, high, label, line=edge, legendgroup=label, fill="tonexty",
+                  fillcolor=_rgba(color, 0.15), hoverinfo="skip")]  # fmt: skip
+
+
+def _panel_notes(panel: dict) -> list[str]:
+    """The detection rule's verdict and how J was handled, for a frequency panel."""
+    notes = panel.get("notes") or []
+    if not notes:
+        return []
+    measures = list(panel["y"]["measures"])
+    largest = [
+        (note["largest_difference"] or {}).get(m)
+        for note in notes
+        for m in measures
+        if (note["largest_difference"] or {}).get(m) is not None
+    ]
+    if panel.get("hysteresis"):
+        verdict = f"{len(panel['hysteresis'])} hysteresis band(s): up and down differ by > 5 %"
+    elif largest:
+        verdict = f"no hysteresis and no jump: up and down agree within {100 * max(largest):.2g} %"
+    else:
+        verdict = "one sweep direction: no hysteresis test"
+    return [verdict, INERTIA_NOTES.get(notes[0]["inertia"], "")]
+
+
 def panel_figure(panel: dict, title: str = "") -> dict:
     """One panel of :func:`bds_model.figures.run_figure` with titled axes in units: sweeps up
-    (solid) and down (dashed), jumps, hysteresis bands and reference lines."""
+    (solid) and down (dashed) in one colour per family member, the min–max envelope where J
+    varies, unconverged points marked, jumps, hysteresis bands and reference lines."""
     x = panel["x"]
     data = []
+    members = list(dict.fromkeys(s["label"] for s in panel["series"]))
+    unconverged_x, unconverged_y = [], []
     for series in panel["series"]:
         name = _series_name(series)
+        color = PALETTE[members.index(series["label"]) % len(PALETTE)]
         style = SWEEP_STYLES.get(series.get("sweep"))
-        line = {"dash": style["line"]["dash"]} if style else {}
+        line = {"color": color, "dash": style["line"]["dash"] if style else "solid"}
+        data += _panel_envelope(x["values"], series, name, color)
         data.append(trace(x["values"], series["y"], name, line=line))
+        for f, y, ok in zip(x["values"], series["y"], series.get("converged") or [], strict=False):
+            if not ok and y is not None:
+                unconverged_x.append(f)
+                unconverged_y.append(y)
         if series.get("jumps"):
-            color = style["line"]["color"] if style else COLORS["slip"]
             data.append(jump_trace(series["jumps"], f"jump: {name}", color, showlegend=False))
+    if unconverged_x:
+        data.append(trace(unconverged_x, unconverged_y, "not converged", "markers",
+                          marker={"symbol": "x-open", "size": 10, "color": "#666"}))  # fmt: skip
+    capped = [
+        (f, y)
+        for series in panel["series"]
+        for f, y, c in zip(x["values"], series["y"], series.get("capped") or [], strict=False)
+        if c and y is not None
+    ]
+    data += _capped_trace(x["values"], capped)
     fig_layout = layout(
         f"{title} {panel['title']}".strip(),
         axis_title(x["label"], x["unit"]),
@@ -609,6 +700,11 @@ def panel_figure(panel: dict, title: str = "") -> dict:
          "showarrow": False, "xanchor": "left"}
         for r in references
     ]  # fmt: skip
+    notes = [n for n in _panel_notes(panel) if n]
+    if notes:
+        fig_layout["annotations"] += notes_annotations(notes, width=90)
+        fig_layout["margin"]["t"] = notes_margin(fig_layout["annotations"][-1:])
+        fig_layout["title"].update(y=0.99, yref="container", yanchor="top")
     return {"data": data, "layout": fig_layout}
 
 

@@ -406,6 +406,7 @@ def _envelope(curve, sweep: str, measure: str) -> dict:
         "high": _clean(c.maximum[measure]),
         "scatter": _clean(c.scatter[measure]),
         "converged": [bool(x) for x in c.converged],
+        "capped": [bool(x > 0) for x in np.nan_to_num(c.maximum["capped_fraction"])],
     }
 
 

@@ -59,6 +59,7 @@ UNITS = {
     "H2_delta": "m",
     "mean_omega1": "rad/s",
     "mean_omega2": "rad/s",
+    "capped_fraction": "-",
 }
 assert tuple(UNITS) == kernel.MEASURE_NAMES
 MEAN_OMEGA2 = kernel.MEASURE_NAMES.index("mean_omega2")
@@ -100,7 +101,9 @@ class DirectionCurve:
     values : dict of ndarray
         Mean of each measure at each frequency (J constant: the periodic orbit's value):
         ``A_theta1, A_theta2`` [rad], ``A_delta`` [m], ``A_K1`` [N/m], harmonic amplitudes
-        ``H1_*, H2_*`` at ω_f and 2ω_f, mean pulley speeds [rad/s].
+        ``H1_*, H2_*`` at ω_f and 2ω_f, mean pulley speeds [rad/s], ``capped_fraction``: share
+        of the time with α at the wrap-angle cap [-] (in `paper` fidelity the belt force then
+        exceeds what friction can transmit: flagged, MODEL.md §5.2).
     minimum, maximum : dict of ndarray
         Envelope of each measure over the inertia cycle (equal to ``values`` where J is
         constant) [unit of the measure].
@@ -663,6 +666,19 @@ def _finish(scenario, variable, grid, fidelity, curves, plan: _Plan):
                 f"{c.direction} sweep: {what} at {unconverged.size} frequencies "
                 f"(first {unconverged[0]:g} rad/s); they are marked and never count as hysteresis"
             )
+    capped = [grid[np.nan_to_num(c.maximum["capped_fraction"]) > 0] for c in curves.values()]
+    capped = np.unique(np.concatenate(capped)) if capped else np.array([])
+    if capped.size:
+        what = (
+            "the belt force then exceeds what friction can transmit (`paper` mode lets it grow: "
+            "unphysical; `extended` slips)"
+            if fidelity == "paper"
+            else "the belt grossly slips there"
+        )
+        warnings.append(
+            f"α at the wrap-angle cap for part of the cycle at {capped.size} frequencies "
+            f"({capped[0]:g}–{capped[-1]:g} rad/s): {what}"
+        )
     verdicts = _verdicts(grid, curves)
     curves = {
         d: dataclasses.replace(c, jumps={k: v.jumps.get(d, ()) for k, v in verdicts.items()})

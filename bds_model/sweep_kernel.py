@@ -55,13 +55,13 @@ _drop_stale_cache()
 MEASURE_NAMES = (
     "A_theta1", "A_theta2", "A_delta", "A_K1",
     "H1_theta1", "H2_theta1", "H1_theta2", "H2_theta2", "H1_delta", "H2_delta",
-    "mean_omega1", "mean_omega2",
+    "mean_omega1", "mean_omega2", "capped_fraction",
 )  # fmt: skip
 N_MEAS = len(MEASURE_NAMES)
 N_CONVERGENCE = 4  # the half peak-to-peak amplitudes decide convergence (MODEL.md §9)
 # per-step buffer columns
-B_DELTA, B_THETA2, B_K1, B_OMEGA1, B_OMEGA2 = range(5)
-N_BUFFER = 5
+B_DELTA, B_THETA2, B_K1, B_OMEGA1, B_OMEGA2, B_CAPPED = range(6)
+N_BUFFER = 6
 RHO_MAX = 0.95  # decay ratio estimates are capped here (a slower decay is not trusted) [-]
 
 
@@ -88,7 +88,8 @@ def period_measures(buffer, n, R1, R2, basis, work, out):
     A_θi: half peak-to-peak of θi minus its chord over the period (removes the mean rotation
     exactly over a whole period); A_δ, A_K1: half peak-to-peak; H1/H2: amplitudes at ω_f and
     2ω_f (discrete Fourier sums over the n samples of the period, exact least squares on a
-    uniform whole-period grid) of the detrended angles and of δ; mean speeds over the period.
+    uniform whole-period grid) of the detrended angles and of δ; mean speeds over the period;
+    the fraction of the period with α at the wrap-angle cap (MODEL.md §5.2).
     """
     inv_n = 1.0 / n
     th2_0 = buffer[0, B_THETA2]
@@ -101,6 +102,7 @@ def period_measures(buffer, n, R1, R2, basis, work, out):
     sum1 = sum2 = sumd = 0.0
     mean_w1 = 0.0
     mean_w2 = 0.0
+    capped = 0.0
     for i in range(n + 1):
         d = buffer[i, B_DELTA]
         th2 = buffer[i, B_THETA2]
@@ -124,6 +126,7 @@ def period_measures(buffer, n, R1, R2, basis, work, out):
             sumd += d
             mean_w1 += buffer[i, B_OMEGA1]
             mean_w2 += buffer[i, B_OMEGA2]
+            capped += buffer[i, B_CAPPED]
     out[0] = 0.5 * (hi1 - lo1)
     out[1] = 0.5 * (hi2 - lo2)
     out[2] = 0.5 * (hid - lod)
@@ -133,6 +136,7 @@ def period_measures(buffer, n, R1, R2, basis, work, out):
     out[8], out[9] = _harmonics(work[:, 2], sumd * inv_n, basis, n)
     out[10] = mean_w1 * inv_n
     out[11] = mean_w2 * inv_n
+    out[12] = capped * inv_n
 
 
 @njit(cache=True, fastmath=FAST, nogil=True)
@@ -223,6 +227,7 @@ def run_periods(y, steps, periods, p, load_table, j_table, rtol, min_periods, me
             dyn.rhs_kernel(t, state, p, load_table, j_table, guess, k1, diag)
             if record:
                 buffer[step, B_K1] = diag[dyn.D_K1]
+                buffer[step, B_CAPPED] = diag[dyn.D_CAPPED]
             for i in range(n):
                 tmp[i] = state[i] + h2 * k1[i]
             dyn.rhs_kernel(t + h2, tmp, p, load_table, j_table, guess, k2, scratch)
@@ -260,6 +265,7 @@ def run_periods(y, steps, periods, p, load_table, j_table, rtol, min_periods, me
         buffer[steps, B_K1] = scratch[dyn.D_K1]
         buffer[steps, B_OMEGA1] = state[dyn.I_OMEGA1]
         buffer[steps, B_OMEGA2] = state[dyn.I_OMEGA2]
+        buffer[steps, B_CAPPED] = scratch[dyn.D_CAPPED]
         row = out[measured]
         period_measures(buffer, steps, R1, R2, basis, work, row)
         measured += 1

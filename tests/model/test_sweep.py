@@ -144,3 +144,22 @@ def test_bad_options_are_rejected():
         amplitude_frequency(s, [10.0], directions=("sideways",))
     with pytest.raises(ValueError, match="floquet=True needs"):
         amplitude_frequency(s, [10.0], floquet=True)
+
+
+def test_inertia_sweep_hysteresis_exists_only_where_paper_mode_exceeds_the_grip():
+    # ω_J near the belt mode (sec323, E = 2 GPa): in `paper` fidelity the up sweep stays on an
+    # orbit whose belt force exceeds what friction can transmit (α at the wrap-angle cap part of
+    # the time, a force `paper` mode lets grow); the down sweep stays on a gripping one. With
+    # gross slip (`extended`) that orbit cannot exist and the sweeps agree.
+    s = presets.load("sec323")
+    grid = np.arange(450.0, 531.0, 20.0)
+    paper = amplitude_frequency(s, grid, variable="omega_J", dt=2.5e-4)
+    (band,) = paper.hysteresis["A_delta"]
+    assert 470.0 <= band.frequency_low and band.frequency_high <= 510.0
+    assert band.relative_difference > 0.3
+    up = paper.curves["up"]
+    inside = (grid >= band.frequency_low) & (grid <= band.frequency_high)
+    assert np.all(up.maximum["capped_fraction"][inside] > 0.3)
+    assert any("wrap-angle cap" in w and "unphysical" in w for w in paper.warnings)
+    extended = amplitude_frequency(s, grid, variable="omega_J", dt=2.5e-4, fidelity="extended")
+    assert extended.hysteresis["A_delta"] == () and not any(extended.curves["up"].jumps.values())
