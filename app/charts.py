@@ -162,13 +162,30 @@ def jump_trace(jumps: list[dict], name: str, color: str, showlegend: bool = True
     )  # fmt: skip
 
 
-def hysteresis_shapes(bands: list[dict]) -> list[dict]:
-    """Frequency ranges where the up and down sweeps differ, shaded (one legend entry)."""
-    return [
-        band_shape(b["frequency_low"], b["frequency_high"], COLORS["hysteresis"],
-                   "hysteresis band", showlegend=i == 0)
-        for i, b in enumerate(bands)
-    ]  # fmt: skip
+def _widened(low: float, high: float, grid: Sequence[float] | None, log: bool):
+    """Band edges half-way to the neighbouring grid points (a one-point band stays visible)."""
+    if not grid:
+        return low, high
+
+    def middle(a, b):
+        return math.sqrt(a * b) if log and a > 0 and b > 0 else 0.5 * (a + b)
+
+    below = [f for f in grid if f < low]
+    above = [f for f in grid if f > high]
+    return (middle(below[-1], low) if below else low, middle(high, above[0]) if above else high)
+
+
+def hysteresis_shapes(
+    bands: list[dict], grid: Sequence[float] | None = None, log: bool = False
+) -> list[dict]:
+    """Frequency ranges where the up and down sweeps differ, shaded (one legend entry); with the
+    frequency ``grid`` each band reaches half-way to the neighbouring samples, where its true
+    edges lie."""
+    shapes = []
+    for i, b in enumerate(bands):
+        x0, x1 = _widened(b["frequency_low"], b["frequency_high"], grid, log)
+        shapes.append(band_shape(x0, x1, COLORS["hysteresis"], "hysteresis band", i == 0))
+    return shapes
 
 
 # ---- time series -----------------------------------------------------------------------------
@@ -366,7 +383,7 @@ def amplitude_frequency(payload: dict, measure: str = "A_theta1") -> dict:
     unit = y_title.rsplit("[", 1)[1].rstrip("]")
     fig_layout = layout(title, axis_title(variable, "rad/s"), y_title)
     bands = (result.get("hysteresis") or {}).get(measure) or []
-    fig_layout["shapes"] = hysteresis_shapes(bands)
+    fig_layout["shapes"] = hysteresis_shapes(bands, result["frequencies"])
     notes = [sweep_note(result, measure)]
     if result.get("inertia") in INERTIA_NOTES:
         notes.append(INERTIA_NOTES[result["inertia"]])
@@ -690,7 +707,8 @@ def panel_figure(panel: dict, title: str = "") -> dict:
     if x.get("log"):
         fig_layout["xaxis"]["type"] = "log"
     references = panel.get("references") or []
-    fig_layout["shapes"] = hysteresis_shapes(panel.get("hysteresis") or []) + [
+    bands = panel.get("hysteresis") or []
+    fig_layout["shapes"] = hysteresis_shapes(bands, x["values"], bool(x.get("log"))) + [
         {"type": "line", "xref": "x", "yref": "paper", "x0": r["x"], "x1": r["x"], "y0": 0,
          "y1": 1, "line": {"dash": "dash", "width": 1}}
         for r in references

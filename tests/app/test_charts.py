@@ -206,8 +206,12 @@ def test_sweep_chart_draws_a_real_hysteresis_and_its_jumps():
         landing = result["frequencies"].index(jump["frequency_to"])
         assert curve[landing] == pytest.approx(jump["amplitude_to"], rel=1e-12)
     (band,) = result["hysteresis"]["A_theta1"]
-    shapes = figure["layout"]["shapes"]
-    assert [(s["x0"], s["x1"]) for s in shapes] == [(band["frequency_low"], band["frequency_high"])]
+    (shape,) = figure["layout"]["shapes"]
+    # shaded half-way to the neighbouring samples, where the band's true edges lie
+    grid = result["frequencies"]
+    low, high = grid.index(band["frequency_low"]), grid.index(band["frequency_high"])
+    assert shape["x0"] == pytest.approx(0.5 * (grid[low - 1] + grid[low]))
+    assert shape["x1"] == pytest.approx(0.5 * (grid[high] + grid[high + 1]))
     note = figure["layout"]["annotations"][0]["text"]
     assert note.startswith("1 hysteresis band(s), 2 jump(s)")
     styles = {t["name"]: t["line"]["dash"] for t in figure["data"] if "sweep" in t["name"]}
