@@ -60,8 +60,8 @@ DEFAULT_FLUID_SCALES = (0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6)
 CARD_SAMPLES = 180  # crank-angle samples of one turn sent for the card and torque charts
 SPEED_ASSUMPTION = (
     "pumping speed by a VFD in its constant-torque range: synchronous speed scaled, slip rpm and "
-    "rated torque constant (n0' = k n0, nH' = n0' − (n0 − nH), P_H' = P_H nH'/nH); field "
-    "weakening above base frequency is not modelled"
+    "rated torque constant (n0' = k n0, nH' = n0' − (n0 − nH), P_H' = P_H nH'/nH; the motor "
+    "curve shifted in speed); field weakening above base frequency is not modelled"
 )
 CARD_ASSUMPTIONS = {
     "fixed": "card fixed in crank angle: rod loads as measured at the well's pumping speed",
@@ -198,8 +198,11 @@ def at_pumping_speed(scenario: Scenario, factor: float) -> Scenario:
     """The drive with the motor's synchronous speed scaled by ``factor`` (VFD, constant slip rpm
     and constant torque): n0' = k n0, nH' = nH + (k − 1) n0, P_H' = P_H nH'/nH.
 
-    ``factor`` 1 returns ``scenario`` itself. Raises when the rated speed would not stay
-    positive (k ≤ the rated slip).
+    The torque-speed curve is then the same function of the slip speed ω0 − ω1, shifted with ω0
+    (a VFD at constant V/f): exactly for Kloss (S_m ω0 and λk M_H are unchanged); for the Design
+    D curve A tanh((ω0 − ω1)/(c ω0)) the locked-rotor ratio is reset to
+    tanh(k/c)/tanh(S_H/c), which keeps A and c ω0. ``factor`` 1 returns ``scenario`` itself.
+    Raises when the rated speed would not stay positive (k ≤ the rated slip).
     """
     if factor == 1.0:
         return scenario
@@ -211,7 +214,11 @@ def at_pumping_speed(scenario: Scenario, factor: float) -> Scenario:
             f"speed factor = {factor:g} is outside the allowed range ({(s.n0 - s.nH) / s.n0:.3g},"
             " inf): the rated speed at constant slip rpm would not be positive"
         )
-    return s.replace(n0=n0, nH=nH, P_H=s.P_H * nH / s.nH)
+    changes = dict(n0=n0, nH=nH, P_H=s.P_H * nH / s.nH)
+    if s.motor_curve == "design_d":
+        c = s.motor.scale
+        changes["locked_rotor_ratio"] = math.tanh(factor / c) / math.tanh(s.motor.slip_rated / c)
+    return s.replace(**changes)
 
 
 def _branch_means(load: np.ndarray, upstroke: np.ndarray) -> np.ndarray:

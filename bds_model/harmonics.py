@@ -11,7 +11,8 @@ could reach it, against pumping speed N [1/min] (creep neglected, shaft speeds p
 - belt-pass frequency 2π v/L_d (one belt revolution, v = ω1 D1/2) and its harmonics;
 
 and the belt mode as a band: ω_n over the operating slip angles (α from 0 to the slip angle of
-the peak effective tension, Eq. 4 in closed form 2F0 tanh(μα/2) = |Fe|/z), over the driven-side
+the peak effective tension, Eq. 4 in closed form 2(F0 − m v²) tanh(μα/2) = |Fe|/z with the
+centrifugal tension m v² that does not grip, FIELD.md §2.1), over the driven-side
 inertia over a crank turn (J_bs min to max) and over the given preloads. The margin of an
 excitation is its distance to that band, relative to its own frequency.
 """
@@ -23,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .drive_statics import centrifugal_tension, peak_driven_torque
 from .integrate import belt_mode_frequency
-from .recommend import peak_driven_torque
 from .scenario import Scenario
 from .series import FourierSeries
 from .validation import check_range
@@ -147,12 +148,16 @@ def _inertia_range(s: Scenario) -> tuple[float, float]:
 def operating_slip_angle(s: Scenario, F0: float) -> float:
     """Slip angle at the peak quasi-static effective tension, preload ``F0`` per belt [rad].
 
-    Eq. 4 at its root: 2 F0 tanh(μα/2) = |Fe|/z, so α = (2/μ) atanh(|Fe|/(2 z F0)), capped at
-    the wrap angle φ1 (beyond it the belt grossly slips).
+    Eq. 4 at its root with the gripping preload F0' = F0 − m v² (`extended`, at the rated belt
+    speed): 2 F0' tanh(μα/2) = |Fe|/z, so α = (2/μ) atanh(|Fe|/(2 z F0')), capped at the wrap
+    angle φ1 (beyond it, or when nothing grips, the belt grossly slips).
     """
     fe_peak = peak_driven_torque(s) / (s.D2 / 2)
     phi1 = s.replace(F0=F0).geometry.phi1
-    ratio = min(fe_peak / (2 * s.z * F0), math.tanh(s.mu * phi1 / 2))
+    grip = F0 - centrifugal_tension(s, "extended")
+    if grip <= 0:
+        return phi1
+    ratio = min(fe_peak / (2 * s.z * grip), math.tanh(s.mu * phi1 / 2))
     return min(2 / s.mu * math.atanh(ratio), phi1)
 
 

@@ -152,6 +152,132 @@ def harmonic_basis(n):
     return basis
 
 
+def _make_run_periods(rhs):
+    """The period driver around one compiled right-hand side (see :func:`run_periods`)."""
+
+    @njit(cache=True, fastmath=FAST, nogil=True)
+    def run(y, steps, periods, p, load_table, j_table, rtol, min_periods, measure_from, out):
+        return _run_periods(rhs, y, steps, periods, p, load_table, j_table, rtol, min_periods,
+                            measure_from, out)  # fmt: skip
+
+    return run
+
+
+@njit(**dyn.INLINE)
+def _run_periods(rhs, y, steps, periods, p, load_table, j_table, rtol, min_periods, measure_from,
+                 out):  # fmt: skip
+    """The body of :func:`run_periods` around the compiled ``rhs``."""
+    n = dyn.N_STATE  # a compile-time constant: the stage loops unroll as in rk4_integrate
+    state = y.copy()  # a local copy keeps the stepping loop free of aliasing (written back)
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    tmp = np.empty(n)
+    diag = np.empty(dyn.N_DIAG)
+    scratch = np.empty(dyn.N_DIAG)
+    guess = dyn.scratch_state()
+    buffer = np.empty((steps + 1, N_BUFFER))
+    work = np.empty((steps, 3))
+    basis = harmonic_basis(steps)
+    R1 = p[dyn.P_R1]
+    R2 = p[dyn.P_R2]
+    dt = 2.0 * math.pi / p[dyn.P_OMEGA_F] / steps
+    h2 = 0.5 * dt
+    clamp = p[dyn.P_GROSS_SLIP] > 0.0
+    omega_arm = p[dyn.P_OMEGA_ARM]
+    armed = state[dyn.I_OMEGA2] > omega_arm
+    measured = 0
+    previous_change = math.inf
+    error = math.inf
+    status = dyn.STATUS_OK
+    converged = False
+    for period in range(periods):
+        record = period >= measure_from
+        for step in range(steps):
+            # the stages of dynamics.rk4_integrate; t_next is the next step's t exactly, so the
+            # kernel's load cache hits
+            t = step * dt
+            t_next = (step + 1) * dt
+            if record:
+                buffer[step, B_DELTA] = state[dyn.I_DELTA]
+                buffer[step, B_THETA2] = state[dyn.I_THETA2]
+                buffer[step, B_OMEGA1] = state[dyn.I_OMEGA1]
+                buffer[step, B_OMEGA2] = state[dyn.I_OMEGA2]
+            rhs(t, state, p, load_table, j_table, guess, k1, diag)
+            if record:
+                buffer[step, B_K1] = diag[dyn.D_K1]
+                buffer[step, B_CAPPED] = diag[dyn.D_CAPPED]
+            for i in range(n):
+                tmp[i] = state[i] + h2 * k1[i]
+            rhs(t + h2, tmp, p, load_table, j_table, guess, k2, scratch)
+            for i in range(n):
+                tmp[i] = state[i] + h2 * k2[i]
+            rhs(t + h2, tmp, p, load_table, j_table, guess, k3, scratch)
+            for i in range(n):
+                tmp[i] = state[i] + dt * k3[i]
+            rhs(t_next, tmp, p, load_table, j_table, guess, k4, scratch)
+            finite = True
+            for i in range(n):
+                state[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+                if not math.isfinite(state[i]):
+                    finite = False
+            if clamp:  # as rk4_integrate: u_max at the running speed (centrifugal tension)
+                u_max = dyn.belt_grip(p, state[dyn.I_OMEGA1])[2]
+                if state[dyn.I_U] > u_max:
+                    state[dyn.I_U] = u_max
+                elif state[dyn.I_U] < -u_max:
+                    state[dyn.I_U] = -u_max
+            if not finite:
+                status = dyn.STATUS_NONFINITE
+                break
+            if state[dyn.I_OMEGA2] > omega_arm:
+                armed = True
+            elif armed and state[dyn.I_OMEGA2] <= 0.0:
+                status = dyn.STATUS_SLIDING_FAILURE
+                break
+        if status != dyn.STATUS_OK:
+            break
+        if not record:
+            continue
+        rhs(steps * dt, state, p, load_table, j_table, guess, tmp, scratch)
+        buffer[steps, B_DELTA] = state[dyn.I_DELTA]
+        buffer[steps, B_THETA2] = state[dyn.I_THETA2]
+        buffer[steps, B_K1] = scratch[dyn.D_K1]
+        buffer[steps, B_OMEGA1] = state[dyn.I_OMEGA1]
+        buffer[steps, B_OMEGA2] = state[dyn.I_OMEGA2]
+        buffer[steps, B_CAPPED] = scratch[dyn.D_CAPPED]
+        row = out[measured]
+        period_measures(buffer, steps, R1, R2, basis, work, row)
+        measured += 1
+        if rtol <= 0.0 or measured < 2:
+            continue
+        change = 0.0
+        last = out[measured - 2]
+        for j in range(N_CONVERGENCE):
+            scale = abs(row[j])
+            if scale > 0.0:
+                change = max(change, abs(row[j] - last[j]) / scale)
+        # geometric tail of the transient: ratio of the last two changes, capped
+        rho = RHO_MAX
+        if previous_change < math.inf and previous_change > 0.0:
+            rho = min(change / previous_change, RHO_MAX)
+        error = max(change, change * rho / (1.0 - rho)) if measured >= 3 else math.inf
+        previous_change = change
+        if measured >= min_periods and error <= rtol:
+            converged = True
+            break
+    for i in range(n):
+        y[i] = state[i]
+    return status, measured, converged and status == dyn.STATUS_OK, error
+
+
+# One compilation per fidelity, as dynamics.rk4_integrate: `paper` runs without the field-loss
+# code, and the choice is made once per call, not at every right-hand-side evaluation.
+_run_paper = _make_run_periods(dyn.rhs_paper)
+_run_extended = _make_run_periods(dyn.rhs_extended)
+
+
 @njit(cache=True, fastmath=FAST, nogil=True)
 def run_periods(y, steps, periods, p, load_table, j_table, rtol, min_periods, measure_from, out):
     """Integrate up to ``periods`` load periods of ``steps`` RK4 steps each, in place on ``y``.
@@ -186,106 +312,8 @@ def run_periods(y, steps, periods, p, load_table, j_table, rtol, min_periods, me
     error : float
         Estimated remaining relative error of the last row's amplitudes [-] (inf when unknown).
     """
-    n = dyn.N_STATE  # a compile-time constant: the stage loops unroll as in rk4_integrate
-    state = y.copy()  # a local copy keeps the stepping loop free of aliasing (written back)
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    tmp = np.empty(n)
-    diag = np.empty(dyn.N_DIAG)
-    scratch = np.empty(dyn.N_DIAG)
-    guess = dyn.scratch_state()
-    buffer = np.empty((steps + 1, N_BUFFER))
-    work = np.empty((steps, 3))
-    basis = harmonic_basis(steps)
-    R1 = p[dyn.P_R1]
-    R2 = p[dyn.P_R2]
-    dt = 2.0 * math.pi / p[dyn.P_OMEGA_F] / steps
-    h2 = 0.5 * dt
-    clamp = p[dyn.P_GROSS_SLIP] > 0.0
-    u_max = p[dyn.P_U_MAX]
-    omega_arm = p[dyn.P_OMEGA_ARM]
-    armed = state[dyn.I_OMEGA2] > omega_arm
-    measured = 0
-    previous_change = math.inf
-    error = math.inf
-    status = dyn.STATUS_OK
-    converged = False
-    for period in range(periods):
-        record = period >= measure_from
-        for step in range(steps):
-            # the stages of dynamics.rk4_integrate; t_next is the next step's t exactly, so the
-            # kernel's load cache hits
-            t = step * dt
-            t_next = (step + 1) * dt
-            if record:
-                buffer[step, B_DELTA] = state[dyn.I_DELTA]
-                buffer[step, B_THETA2] = state[dyn.I_THETA2]
-                buffer[step, B_OMEGA1] = state[dyn.I_OMEGA1]
-                buffer[step, B_OMEGA2] = state[dyn.I_OMEGA2]
-            dyn.rhs_kernel(t, state, p, load_table, j_table, guess, k1, diag)
-            if record:
-                buffer[step, B_K1] = diag[dyn.D_K1]
-                buffer[step, B_CAPPED] = diag[dyn.D_CAPPED]
-            for i in range(n):
-                tmp[i] = state[i] + h2 * k1[i]
-            dyn.rhs_kernel(t + h2, tmp, p, load_table, j_table, guess, k2, scratch)
-            for i in range(n):
-                tmp[i] = state[i] + h2 * k2[i]
-            dyn.rhs_kernel(t + h2, tmp, p, load_table, j_table, guess, k3, scratch)
-            for i in range(n):
-                tmp[i] = state[i] + dt * k3[i]
-            dyn.rhs_kernel(t_next, tmp, p, load_table, j_table, guess, k4, scratch)
-            finite = True
-            for i in range(n):
-                state[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-                if not math.isfinite(state[i]):
-                    finite = False
-            if clamp:
-                if state[dyn.I_U] > u_max:
-                    state[dyn.I_U] = u_max
-                elif state[dyn.I_U] < -u_max:
-                    state[dyn.I_U] = -u_max
-            if not finite:
-                status = dyn.STATUS_NONFINITE
-                break
-            if state[dyn.I_OMEGA2] > omega_arm:
-                armed = True
-            elif armed and state[dyn.I_OMEGA2] <= 0.0:
-                status = dyn.STATUS_SLIDING_FAILURE
-                break
-        if status != dyn.STATUS_OK:
-            break
-        if not record:
-            continue
-        dyn.rhs_kernel(steps * dt, state, p, load_table, j_table, guess, tmp, scratch)
-        buffer[steps, B_DELTA] = state[dyn.I_DELTA]
-        buffer[steps, B_THETA2] = state[dyn.I_THETA2]
-        buffer[steps, B_K1] = scratch[dyn.D_K1]
-        buffer[steps, B_OMEGA1] = state[dyn.I_OMEGA1]
-        buffer[steps, B_OMEGA2] = state[dyn.I_OMEGA2]
-        buffer[steps, B_CAPPED] = scratch[dyn.D_CAPPED]
-        row = out[measured]
-        period_measures(buffer, steps, R1, R2, basis, work, row)
-        measured += 1
-        if rtol <= 0.0 or measured < 2:
-            continue
-        change = 0.0
-        last = out[measured - 2]
-        for j in range(N_CONVERGENCE):
-            scale = abs(row[j])
-            if scale > 0.0:
-                change = max(change, abs(row[j] - last[j]) / scale)
-        # geometric tail of the transient: ratio of the last two changes, capped
-        rho = RHO_MAX
-        if previous_change < math.inf and previous_change > 0.0:
-            rho = min(change / previous_change, RHO_MAX)
-        error = max(change, change * rho / (1.0 - rho)) if measured >= 3 else math.inf
-        previous_change = change
-        if measured >= min_periods and error <= rtol:
-            converged = True
-            break
-    for i in range(n):
-        y[i] = state[i]
-    return status, measured, converged and status == dyn.STATUS_OK, error
+    if p[dyn.P_SLIDER] > 0.0:
+        return _run_extended(y, steps, periods, p, load_table, j_table, rtol, min_periods,
+                             measure_from, out)  # fmt: skip
+    return _run_paper(y, steps, periods, p, load_table, j_table, rtol, min_periods, measure_from,
+                      out)  # fmt: skip

@@ -14,6 +14,7 @@ import pytest
 from bds_model import card_studies as cs
 from bds_model.cards import crank_load_from_card, net_crank_torque
 from bds_model.counterbalance import min_peak_counterbalance
+from bds_model.motor import motor_torque
 from bds_model.studies import energy_point
 from bds_model.well import (
     example_wells,
@@ -59,11 +60,17 @@ def test_vfd_speed_keeps_slip_rpm_and_torque(scenario):
     s = cs.at_pumping_speed(scenario, k)
     assert s.n0 == pytest.approx(k * scenario.n0)
     assert s.n0 - s.nH == pytest.approx(scenario.n0 - scenario.nH)  # slip rpm
-    m, m0 = s.motor, scenario.motor
-    assert m.torque_rated == pytest.approx(m0.torque_rated, rel=1e-12)
-    assert m.torque_max == pytest.approx(m0.torque_max, rel=1e-12)
-    # the Kloss curve is shifted in speed: its width in slip speed S_m ω0 is unchanged
-    assert m.slip_max * m.omega0 == pytest.approx(m0.slip_max * m0.omega0, rel=1e-12)
+    assert s.motor.torque_rated == pytest.approx(scenario.motor.torque_rated, rel=1e-12)
+    # the torque-speed curve is the same function of the slip speed, for either motor model
+    for base in (scenario, scenario.replace(motor_curve="kloss")):
+        shifted = cs.at_pumping_speed(base, k)
+        slip_speed = np.linspace(-5.0, 0.9 * shifted.motor.omega0, 9)  # generating to near stall
+        np.testing.assert_allclose(
+            motor_torque(shifted.motor.omega0 - slip_speed, shifted.motor),
+            motor_torque(base.motor.omega0 - slip_speed, base.motor),
+            rtol=1e-9, atol=1e-9,
+        )  # fmt: skip
+    assert scenario.motor_curve == "design_d"  # the example wells' NEMA D motors
     assert scenario.load_period / s.load_period == pytest.approx(s.nH / scenario.nH)
     assert cs.at_pumping_speed(scenario, 1.0) is scenario
     with pytest.raises(ValueError, match="speed factor = 0.05 is outside the allowed range"):

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from bds_model.drive_statics import centrifugal_tension, peak_driven_torque
 from bds_model.harmonics import (
     belt_mode_band,
     harmonic_margins,
@@ -15,7 +16,6 @@ from bds_model.harmonics import (
     significant_harmonics,
 )
 from bds_model.integrate import belt_mode_frequency
-from bds_model.recommend import peak_driven_torque
 from bds_model.series import FourierSeries
 from bds_model.well import example_wells, strokes_per_minute_of, well_to_scenario
 
@@ -44,7 +44,9 @@ def test_operating_slip_angle_solves_eq4_at_the_peak_tension():
     s = well_to_scenario(example_wells()[0])
     alpha = operating_slip_angle(s, s.F0)
     fe_peak = peak_driven_torque(s) / (s.D2 / 2)
-    assert 2 * s.F0 * math.tanh(s.mu * alpha / 2) == pytest.approx(fe_peak / s.z, rel=1e-12)
+    grip = s.F0 - centrifugal_tension(s, "extended")  # m v² does not grip (FIELD.md §2.1)
+    assert 0 < grip < s.F0
+    assert 2 * grip * math.tanh(s.mu * alpha / 2) == pytest.approx(fe_peak / s.z, rel=1e-12)
     # a slacker belt works at a larger slip angle, up to the wrap angle
     assert operating_slip_angle(s, 0.5 * s.F0) > alpha
     assert operating_slip_angle(s, 1.0) == pytest.approx(s.replace(F0=1.0).geometry.phi1)

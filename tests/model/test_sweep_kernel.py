@@ -22,7 +22,7 @@ def _setup(fidelity, omega_f=160.0, **overrides):
 @pytest.mark.parametrize("fidelity", ["paper", "extended"])
 def test_driver_steps_exactly_like_the_simulator(fidelity):
     # F0 low enough that `extended` grossly slips: the clamp of u is exercised too
-    s, p, load_table, j_table, y0 = _setup(fidelity, F0=250.0, M2=7200.0)
+    s, p, load_table, j_table, y0 = _setup(fidelity, F0=170.0, M2=7200.0)
     periods = 5
     y = y0.copy()
     out = np.empty((periods, kernel.N_MEAS))
