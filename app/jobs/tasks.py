@@ -311,11 +311,11 @@ def _card_section(config: WellConfig) -> dict:
 
 def _harmonic_section(config: WellConfig, recommendation: dict) -> dict:
     """Excitations against pumping speed and the belt-mode band over the preloads the drive
-    runs at: today's, the recommended one and its new-belt installation value (1.5x)."""
+    runs at: today's, the recommended running one and its new-belt installation value."""
     rec = recommendation["result"]
     preloads = [rec["current_preload"]]
     if rec["feasible"]:
-        preloads += [rec["preload"], 1.5 * rec["preload"]]
+        preloads += [rec.get("running_preload") or rec["preload"], rec.get("install_preload")]
     spm = strokes_per_minute_of(config)
     margins = harmonic_margins(
         scenario_of(config),

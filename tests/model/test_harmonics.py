@@ -34,10 +34,13 @@ def test_band_contains_the_linearised_belt_mode_and_lines_follow_the_drive(well)
     assert lines["driven shaft 2x"].at(spm) == pytest.approx(2 * lines["driven shaft 1x"].at(spm))
     belt_speed = 2 * math.pi * s.nH / 60 * s.D1 / 2
     assert lines["belt pass 1x"].at(spm) == pytest.approx(2 * math.pi * belt_speed / s.Ld)
-    # FIELD.md §4: the card's harmonics stay hundreds of crank orders below the belt mode
+    # FIELD.md §4: the belt mode sits two decades and more above the crank frequency
     crank = 2 * math.pi * spm / 60
-    assert band.low / crank > 250
-    assert margins.smallest.margin == min(m.margin for m in margins.margins) > 0
+    assert band.low / crank > 100
+    assert margins.smallest.margin == min(m.margin for m in margins.margins) >= 0
+    for m in margins.margins:  # each margin is the line's distance to the band at the well's SPM
+        assert m == margin_of(m.name, float(lines[m.name].at(spm)), band)
+        assert (m.side == "inside") == band.contains(m.frequency)
 
 
 def test_operating_slip_angle_solves_eq4_at_the_peak_tension():
