@@ -29,6 +29,7 @@ Assumptions (stated again in every result's ``assumptions``):
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 from dataclasses import asdict, dataclass
 
@@ -38,6 +39,7 @@ from .cards import card_from_points, crank_load_from_card
 from .counterbalance import min_peak_counterbalance, torque_peaks
 from .energy import period_boundaries
 from .progress import Progress
+from .recommend import recommend_centre_distance
 from .scenario import Scenario
 from .studies import EnergyPoint, energy_point_and_run
 from .well import (
@@ -53,6 +55,16 @@ from .well import (
 )
 
 HOURS_PER_DAY = 24.0
+
+
+def _recommendation_default(name: str):
+    """A default of :func:`recommend_centre_distance` (its settling and measured periods): the
+    studies measure like the recommendation, so at the well's own setting they are its figures."""
+    return inspect.signature(recommend_centre_distance).parameters[name].default
+
+
+SETTLE_PERIODS = _recommendation_default("settle_periods")
+MEASURE_PERIODS = _recommendation_default("measure_periods")
 CARD_MODES = ("fixed", "rescaled")
 VALIDITY = {"fixed": (0.9, 1.1), "rescaled": (0.7, 1.2)}  # [-] of the measured pumping speed
 DEFAULT_SPEED_FACTORS = (0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3)
@@ -317,8 +329,8 @@ def pumping_speed_sweep(
     *,
     card: str = "rescaled",
     fidelity: str = "extended",
-    settle_periods: float = 1.0,
-    measure_periods: int = 2,
+    settle_periods: float = SETTLE_PERIODS,
+    measure_periods: int = MEASURE_PERIODS,
     scenario: Scenario | None = None,
     progress=None,
     cancel=None,
@@ -335,7 +347,7 @@ def pumping_speed_sweep(
         Card fixed in crank angle, or its dynamic part rescaled by (N/N0)².
     fidelity : {"extended", "paper"}
     settle_periods, measure_periods : float, int
-        As :func:`bds_model.studies.energy_point` (the recommendation's defaults).
+        As :func:`bds_model.studies.energy_point`; default the recommendation's own.
     scenario : Scenario, optional
         The well's scenario when the caller has it (default ``well_to_scenario(config)``).
     progress, cancel : callables, optional
@@ -467,8 +479,8 @@ def energy_vs_fluid_load(
     scales=DEFAULT_FLUID_SCALES,
     *,
     fidelity: str = "extended",
-    settle_periods: float = 1.0,
-    measure_periods: int = 2,
+    settle_periods: float = SETTLE_PERIODS,
+    measure_periods: int = MEASURE_PERIODS,
     scenario: Scenario | None = None,
     progress=None,
     cancel=None,

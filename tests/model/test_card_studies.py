@@ -36,7 +36,10 @@ def scenario():
 
 @pytest.fixture(scope="module")
 def own_point(scenario):
-    return energy_point(scenario)
+    """The well's own point as the recommendation measures it (its settle and measure periods)."""
+    return energy_point(
+        scenario, settle_periods=cs.SETTLE_PERIODS, measure_periods=cs.MEASURE_PERIODS
+    )
 
 
 def test_speed_sweep_at_the_measured_speed_is_the_wells_own_simulation(scenario, own_point):
