@@ -82,26 +82,34 @@
   }
 
   /** One chart box per chart the API lists for this result; missing ones are named, not drawn. */
+  /** [chart, query, label, wide, tall] per box: the API's views (order, size, labels), else the
+      listed charts through CHART_SLOTS. */
+  function chartSlots(listing) {
+    if (listing.views) {
+      return listing.views.map((v) => [v.chart, v.href.includes("?") ? v.href.slice(v.href.indexOf("?")) : "",
+        v.label, v.wide, v.tall]);
+    }
+    return listing.charts.map((c) => c.name)
+      .sort((a, b) => (CHART_ORDER.indexOf(a) + 1 || 99) - (CHART_ORDER.indexOf(b) + 1 || 99))
+      .flatMap((name) => (CHART_SLOTS[name] || [["", name.replace(/_/g, " "), true]]).map((slot) => [name, ...slot]));
+  }
+
   async function drawCharts(jobId) {
     const listing = await BDS.api(`jobs/${jobId}/charts`);
-    const names = listing.charts.map((c) => c.name)
-      .sort((a, b) => (CHART_ORDER.indexOf(a) + 1 || 99) - (CHART_ORDER.indexOf(b) + 1 || 99));
     const holder = $("charts");
     holder.replaceChildren();
     const draws = [];
-    for (const name of names) {
-      for (const [query, label, wide, tall] of CHART_SLOTS[name] || [["", name.replace(/_/g, " "), true]]) {
-        const figure = document.createElement("figure");
-        if (wide) figure.className = "wide";
-        const box = Object.assign(document.createElement("div"), { className: `chart${tall ? " tall" : ""}` });
-        box.id = `chart-${name.replace(/_/g, "-")}${query.includes("A_theta2") ? "-driven" : ""}`;
-        box.dataset.chart = name;
-        box.setAttribute("role", "img");
-        box.setAttribute("aria-label", label);
-        figure.appendChild(box);
-        holder.appendChild(figure);
-        draws.push(BDS.drawChart(box, `jobs/${jobId}/charts/${name}${query}`));
-      }
+    for (const [name, query, label, wide, tall] of chartSlots(listing)) {
+      const figure = document.createElement("figure");
+      if (wide) figure.className = "wide";
+      const box = Object.assign(document.createElement("div"), { className: `chart${tall ? " tall" : ""}` });
+      box.id = `chart-${name.replace(/_/g, "-")}${query.includes("A_theta2") ? "-driven" : ""}`;
+      box.dataset.chart = name;
+      box.setAttribute("role", "img");
+      box.setAttribute("aria-label", label);
+      figure.appendChild(box);
+      holder.appendChild(figure);
+      draws.push(BDS.drawChart(box, `jobs/${jobId}/charts/${name}${query}`));
     }
     const missing = listing.missing || [];
     $("charts-missing").textContent = missing.length
