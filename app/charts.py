@@ -67,17 +67,57 @@ def axis_title(label: str, unit: str) -> str:
 
 
 def layout(title: str, x_title: str, y_title: str, **extra) -> dict:
-    """The common layout: titled axes, a legend under the plot, the page's font."""
+    """The common layout: titled axes, a legend under the plot, the page's font.
+
+    The legend is anchored to the bottom of the figure (``yref: container``), so plotly shrinks
+    the plot to make room for it: on a phone, where the legend wraps onto several rows, it never
+    overlaps the x-axis title.
+    """
     return {
         "title": {"text": title, "font": {"size": 15}},
-        "xaxis": {"title": {"text": x_title}, "zeroline": False},
-        "yaxis": {"title": {"text": y_title}, "zeroline": False},
-        "legend": {"orientation": "h", "y": -0.22},
-        "margin": {"t": 50, "r": 30, "l": 70, "b": 80},
+        "xaxis": {"title": {"text": x_title}, "zeroline": False, "automargin": True},
+        "yaxis": {"title": {"text": y_title}, "zeroline": False, "automargin": True},
+        "legend": {"orientation": "h", "yref": "container", "y": 0, "yanchor": "bottom", "x": 0},
+        "margin": {"t": 50, "r": 30, "l": 70, "b": 10},
         "font": {"family": "system-ui, sans-serif", "size": 12},
         "autosize": True,
         **extra,
     }
+
+
+def right_axis(title: str, overlaying: str = "y") -> dict:
+    """A second y axis on the right with its own round ticks (plotly would otherwise sync its
+    ticks to the left axis' grid and print values like 0.3629)."""
+    return {
+        "title": {"text": title}, "overlaying": overlaying, "side": "right",
+        "automargin": True, "tickmode": "auto", "nticks": 6, "showgrid": False,
+    }  # fmt: skip
+
+
+def notes_annotations(lines: Sequence[str], width: int = 46) -> list[dict]:
+    """Short notes above the plot, left-aligned, wrapped at ``width`` characters (plotly does
+    not wrap annotations; a phone shows about 46 characters of 11 px text)."""
+    wrapped = []
+    for line in lines:
+        words, row = line.split(), ""
+        for word in words:
+            if row and len(row) + 1 + len(word) > width:
+                wrapped.append(row)
+                row = word
+            else:
+                row = f"{row} {word}".strip()
+        wrapped.append(row)
+    return [
+        {"text": "<br>".join(wrapped), "xref": "paper", "yref": "paper", "x": 0, "y": 1,
+         "xanchor": "left", "yanchor": "bottom", "yshift": 6, "align": "left",
+         "showarrow": False, "font": {"size": 11, "color": "#555"}}
+    ]  # fmt: skip
+
+
+def notes_margin(annotations: list[dict]) -> int:
+    """Top margin [px] that fits the title and the notes above the plot."""
+    rows = sum(a["text"].count("<br>") + 1 for a in annotations)
+    return 46 + 14 * rows
 
 
 def trace(x: Sequence, y: Sequence, name: str, mode: str = "lines", **extra) -> dict:
@@ -122,13 +162,30 @@ def jump_trace(jumps: list[dict], name: str, color: str, showlegend: bool = True
     )  # fmt: skip
 
 
-def hysteresis_shapes(bands: list[dict]) -> list[dict]:
-    """Frequency ranges where the up and down sweeps differ, shaded (one legend entry)."""
-    return [
-        band_shape(b["frequency_low"], b["frequency_high"], COLORS["hysteresis"],
-                   "hysteresis band", showlegend=i == 0)
-        for i, b in enumerate(bands)
-    ]  # fmt: skip
+def _widened(low: float, high: float, grid: Sequence[float] | None, log: bool):
+    """Band edges half-way to the neighbouring grid points (a one-point band stays visible)."""
+    if not grid:
+        return low, high
+
+    def middle(a, b):
+        return math.sqrt(a * b) if log and a > 0 and b > 0 else 0.5 * (a + b)
+
+    below = [f for f in grid if f < low]
+    above = [f for f in grid if f > high]
+    return (middle(below[-1], low) if below else low, middle(high, above[0]) if above else high)
+
+
+def hysteresis_shapes(
+    bands: list[dict], grid: Sequence[float] | None = None, log: bool = False
+) -> list[dict]:
+    """Frequency ranges where the up and down sweeps differ, shaded (one legend entry); with the
+    frequency ``grid`` each band reaches half-way to the neighbouring samples, where its true
+    edges lie."""
+    shapes = []
+    for i, b in enumerate(bands):
+        x0, x1 = _widened(b["frequency_low"], b["frequency_high"], grid, log)
+        shapes.append(band_shape(x0, x1, COLORS["hysteresis"], "hysteresis band", i == 0))
+    return shapes
 
 
 # ---- time series -----------------------------------------------------------------------------
@@ -177,7 +234,6 @@ def time_series(payload: dict, span: str = "all") -> dict:
     panels = [p for p in panels if p[1]]
     fig_layout["grid"] = {"rows": len(panels), "columns": 1, "pattern": "coupled",
                           "roworder": "top to bottom"}  # fmt: skip
-    fig_layout["legend"]["y"] = -0.12
     data = []
     for row, (y_title, curves) in enumerate(panels, start=1):
         axis = "" if row == 1 else str(row)
@@ -189,39 +245,134 @@ def time_series(payload: dict, span: str = "all") -> dict:
 
 
 # ---- amplitude-frequency ---------------------------------------------------------------------
+ENVELOPE_FILL = {"up": "rgba(31,111,178,0.16)"}
+INERTIA_NOTES = {
+    "constant": "J constant: periodic orbits",
+    "frozen": "J varies: mean over the J cycle, shaded min–max (frozen-J orbits)",
+    "direct": "J varies: mean of the load periods over ≥ 30 J periods, shaded min–max",
+}
+
+
+def _stability_parts(direction: str, y: list, stable: list, base: dict, style: dict):
+    unstable = {
+        **base,
+        "line": {**style["line"], "dash": "dot", "width": 1},
+        "marker": {**style["marker"], "symbol": "x-thin-open"},
+    }
+    return (
+        (f"{direction} sweep (stable)", masked(y, stable), base),
+        (f"{direction} sweep (unstable)", masked(y, [not v for v in stable]), unstable),
+    )
+
+
+def _envelope_traces(x: list, curve: dict, measure: str, direction: str) -> list[dict]:
+    """The min–max band of one sweep (two traces: the lower edge, then the filled upper)."""
+    low = (curve.get("minimum") or {}).get(measure)
+    high = (curve.get("maximum") or {}).get(measure)
+    if not low or not high or all(a == b for a, b in zip(low, high, strict=True)):
+        return []
+    name = f"J-cycle min–max ({direction})"
+    if direction == "up":  # filled
+        edge = {"color": COLORS[direction], "width": 0}
+        return [
+            trace(x, low, name, line=edge, showlegend=False, hoverinfo="skip", legendgroup=name),
+            trace(x, high, name, line=edge, fill="tonexty", fillcolor=ENVELOPE_FILL[direction],
+                  hoverinfo="skip", legendgroup=name),
+        ]  # fmt: skip
+    # the down envelope as thin dashed edges, so it shows where it leaves the up band
+    edge = {"color": COLORS[direction], "width": 1, "dash": "dot"}
+    return [
+        trace(x, low, name, line=edge, showlegend=False, hoverinfo="skip", legendgroup=name),
+        trace(x, high, name, line=edge, hoverinfo="skip", legendgroup=name),
+    ]
+
+
+def _unconverged_trace(x: list, curves: dict, measure: str) -> list[dict]:
+    """Points that did not settle, of any sweep, marked with an open grey cross."""
+    xs, ys = [], []
+    for curve in curves.values():
+        values = curve["values"].get(measure) or []
+        for f, v, ok in zip(x, values, curve.get("converged") or [], strict=False):
+            if not ok and v is not None:
+                xs.append(f)
+                ys.append(v)
+    if not xs:
+        return []
+    return [
+        trace(xs, ys, "not converged (never counted as hysteresis)", "markers",
+              marker={"symbol": "x-open", "size": 11, "color": "#666"})
+    ]  # fmt: skip
+
+
+CAPPED_NAME = "α at the wrap-angle cap (belt force beyond grip)"
+
+
+def _capped_trace(x: list, points: list[tuple[float, float]]) -> list[dict]:
+    """Points where the belt is at the wrap-angle cap for part of the cycle (MODEL.md §5.2)."""
+    if not points:
+        return []
+    return [
+        trace([p[0] for p in points], [p[1] for p in points], CAPPED_NAME, "markers",
+              marker={"symbol": "triangle-down-open", "size": 12, "color": COLORS["slip"]})
+    ]  # fmt: skip
+
+
+def _capped_points(x: list, curves: dict, measure: str) -> list[tuple[float, float]]:
+    points = []
+    for curve in curves.values():
+        capped = (curve.get("maximum") or {}).get("capped_fraction") or []
+        values = curve["values"].get(measure) or []
+        points += [
+            (f, v) for f, v, c in zip(x, values, capped, strict=False) if c and v is not None
+        ]
+    return points
+
+
 def _sweep_traces(result: dict, measure: str, unit: str) -> list[dict]:
     traces = []
     hover = f"%{{x:.3g}} rad/s<br>%{{y:.4g}} {unit}"
+    curves = result.get("curves") or {}
+    x = result["frequencies"]
     for direction, style in SWEEP_STYLES.items():
-        curve = (result.get("curves") or {}).get(direction)
+        curve = curves.get(direction)
         if not curve:
             continue
+        traces += _envelope_traces(x, curve, measure, direction)
         y = curve["values"].get(measure) or []
         base = {"hovertemplate": hover, **style}
         stable = curve.get("stable")
         if isinstance(stable, list):
-            unstable = {
-                **base,
-                "line": {**style["line"], "dash": "dot", "width": 1},
-                "marker": {**style["marker"], "symbol": "x-thin-open"},
-            }
-            parts = (
-                (f"{direction} sweep (stable)", masked(y, stable), base),
-                (f"{direction} sweep (unstable)", masked(y, [not v for v in stable]), unstable),
-            )
+            parts = _stability_parts(direction, y, stable, base, style)
         else:
             parts = ((f"{direction} sweep", y, base),)
         for name, values, extra in parts:
-            traces.append(trace(result["frequencies"], values, name, "lines+markers", **extra))
+            traces.append(trace(x, values, name, "lines+markers", **extra))
         jumps = (curve.get("jumps") or {}).get(measure) or []
         if jumps:
             traces.append(jump_trace(jumps, f"jump ({direction} sweep)", style["line"]["color"]))
-    return traces
+    capped = _capped_trace(x, _capped_points(x, curves, measure))
+    return traces + _unconverged_trace(x, curves, measure) + capped
+
+
+def sweep_note(result: dict, measure: str) -> str:
+    """What the chart shows about hysteresis and jumps, in words (the rule of bds_model.jumps)."""
+    bands = (result.get("hysteresis") or {}).get(measure) or []
+    curves = result.get("curves") or {}
+    jumps = sum(len((c.get("jumps") or {}).get(measure) or []) for c in curves.values())
+    if bands:
+        return f"{len(bands)} hysteresis band(s), {jumps} jump(s): up and down differ by > 5 %"
+    if len(curves) < 2:
+        return "one sweep direction: no hysteresis test"
+    largest = (result.get("largest_difference") or {}).get(measure)
+    within = f" within {100 * largest:.2g} %" if largest is not None else ""
+    return f"no hysteresis and no jump: up and down sweeps agree{within}"
 
 
 def amplitude_frequency(payload: dict, measure: str = "A_theta1") -> dict:
-    """One amplitude against the swept frequency: up and down sweeps in distinct styles, stable
-    and unstable parts where computed, jumps and hysteresis bands marked."""
+    """One amplitude against the swept frequency: up and down sweeps in distinct styles with
+    their min–max envelope where J varies, stable and unstable parts where computed,
+    unconverged points marked, significant hysteresis bands shaded and the jumps that bound
+    them; a note says what the detection rule found."""
     title, y_title = MEASURES[measure]
     result = payload.get("result")
     if not result or not result.get("frequencies"):
@@ -232,14 +383,13 @@ def amplitude_frequency(payload: dict, measure: str = "A_theta1") -> dict:
     unit = y_title.rsplit("[", 1)[1].rstrip("]")
     fig_layout = layout(title, axis_title(variable, "rad/s"), y_title)
     bands = (result.get("hysteresis") or {}).get(measure) or []
-    fig_layout["shapes"] = hysteresis_shapes(bands)
-    note = (
-        f"{len(bands)} hysteresis band(s)" if bands else "no hysteresis: up and down sweeps agree"
-    )
-    fig_layout["annotations"] = [
-        {"text": note, "xref": "paper", "yref": "paper", "x": 1, "y": 1.06, "showarrow": False,
-         "font": {"size": 11, "color": "#555"}}
-    ]  # fmt: skip
+    fig_layout["shapes"] = hysteresis_shapes(bands, result["frequencies"])
+    notes = [sweep_note(result, measure)]
+    if result.get("inertia") in INERTIA_NOTES:
+        notes.append(INERTIA_NOTES[result["inertia"]])
+    fig_layout["annotations"] = notes_annotations(notes)
+    fig_layout["margin"]["t"] = notes_margin(fig_layout["annotations"])
+    fig_layout["title"].update(y=0.99, yref="container", yanchor="top")
     return {"data": _sweep_traces(result, measure, unit), "layout": fig_layout}
 
 
@@ -388,7 +538,7 @@ def energy_vs_preload(payload: dict) -> dict:
         data += _recommended_from_section(payload["result"], points)
     fig_layout = layout(PRELOAD_TITLE, PRELOAD_AXIS, LOSS_AXIS)
     fig_layout["yaxis"]["range"] = y_range
-    fig_layout["yaxis2"] = {"title": {"text": "η_ec [%]"}, "overlaying": "y", "side": "right"}
+    fig_layout["yaxis2"] = right_axis("η_ec [%]")
     near_optimal = (rec or payload["result"]).get("band_preload")
     fig_layout["shapes"] = _preload_shapes(points, near_optimal)
     _log_preload_axes(fig_layout, points)
@@ -397,7 +547,6 @@ def energy_vs_preload(payload: dict) -> dict:
                           hoverinfo="skip"))  # fmt: skip
     fig_layout["title"].update(y=0.98, yref="container", yanchor="top")
     fig_layout["margin"]["r"] = 70
-    fig_layout["legend"]["y"] = -0.3
     return {"data": data, "layout": fig_layout}
 
 
@@ -417,7 +566,7 @@ def energy_vs_load(payload: dict) -> dict:
         x, loss_y, "loss", "lines+markers", line={"color": COLORS["up"]}, hovertemplate=hover
     )
     fig_layout = layout(title, x_title, LOSS_AXIS)
-    fig_layout["yaxis2"] = {"title": {"text": "η_ec [%]"}, "overlaying": "y", "side": "right"}
+    fig_layout["yaxis2"] = right_axis("η_ec [%]")
     fig_layout["margin"]["r"] = 70
     return {"data": [loss, _eta_trace(points, x)], "layout": fig_layout}
 
@@ -471,19 +620,85 @@ def _series_name(series: dict) -> str:
     return f"{series['label']} ({sweep})" if sweep else series["label"]
 
 
+# plotly's default colour cycle: one colour per family member, shared by its up and down sweep
+PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
+
+
+def _rgba(hex_color: str, alpha: float) -> str:
+    r, g, b = (int(hex_color[i : i + 2], 16) for i in (1, 3, 5))
+    return f"rgba({r},{g},{b},{alpha})"
+
+
+def _panel_envelope(x: list, series: dict, name: str, color: str) -> list[dict]:
+    """The min–max envelope of a series where it differs from the mean (J varying)."""
+    low, high = series.get("low"), series.get("high")
+    if not low or not high or all(a == b for a, b in zip(low, high, strict=True)):
+        return []
+    label = f"{name}: min–max"
+    if series.get("sweep") == "down":  # dotted edges, so the up band stays readable
+        edge = {"color": color, "width": 1, "dash": "dot"}
+        return [trace(x, low, label, line=edge, legendgroup=label, showlegend=False,
+                      hoverinfo="skip"),
+                trace(x, high, label, line=edge, legendgroup=label, hoverinfo="skip")]  # fmt: skip
+    edge = {"color": color, "width": 0}
+    return [trace(x, low, label, line=edge, legendgroup=label, showlegend=False,
+                  hoverinfo="skip"),
+            trace(x, high, label, line=edge, legendgroup=label, fill="tonexty",
+                  fillcolor=_rgba(color, 0.15), hoverinfo="skip")]  # fmt: skip
+
+
+def _panel_notes(panel: dict) -> list[str]:
+    """The detection rule's verdict and how J was handled, for a frequency panel."""
+    notes = panel.get("notes") or []
+    if not notes:
+        return []
+    measures = list(panel["y"]["measures"])
+    largest = [
+        (note["largest_difference"] or {}).get(m)
+        for note in notes
+        for m in measures
+        if (note["largest_difference"] or {}).get(m) is not None
+    ]
+    if panel.get("hysteresis"):
+        verdict = f"{len(panel['hysteresis'])} hysteresis band(s): up and down differ by > 5 %"
+    elif largest:
+        verdict = f"no hysteresis and no jump: up and down agree within {100 * max(largest):.2g} %"
+    else:
+        verdict = "one sweep direction: no hysteresis test"
+    return [verdict, INERTIA_NOTES.get(notes[0]["inertia"], "")]
+
+
 def panel_figure(panel: dict, title: str = "") -> dict:
     """One panel of :func:`bds_model.figures.run_figure` with titled axes in units: sweeps up
-    (solid) and down (dashed), jumps, hysteresis bands and reference lines."""
+    (solid) and down (dashed) in one colour per family member, the min–max envelope where J
+    varies, unconverged points marked, jumps, hysteresis bands and reference lines."""
     x = panel["x"]
     data = []
+    members = list(dict.fromkeys(s["label"] for s in panel["series"]))
+    unconverged_x, unconverged_y = [], []
     for series in panel["series"]:
         name = _series_name(series)
+        color = PALETTE[members.index(series["label"]) % len(PALETTE)]
         style = SWEEP_STYLES.get(series.get("sweep"))
-        line = {"dash": style["line"]["dash"]} if style else {}
+        line = {"color": color, "dash": style["line"]["dash"] if style else "solid"}
+        data += _panel_envelope(x["values"], series, name, color)
         data.append(trace(x["values"], series["y"], name, line=line))
+        for f, y, ok in zip(x["values"], series["y"], series.get("converged") or [], strict=False):
+            if not ok and y is not None:
+                unconverged_x.append(f)
+                unconverged_y.append(y)
         if series.get("jumps"):
-            color = style["line"]["color"] if style else COLORS["slip"]
             data.append(jump_trace(series["jumps"], f"jump: {name}", color, showlegend=False))
+    if unconverged_x:
+        data.append(trace(unconverged_x, unconverged_y, "not converged", "markers",
+                          marker={"symbol": "x-open", "size": 10, "color": "#666"}))  # fmt: skip
+    capped = [
+        (f, y)
+        for series in panel["series"]
+        for f, y, c in zip(x["values"], series["y"], series.get("capped") or [], strict=False)
+        if c and y is not None
+    ]
+    data += _capped_trace(x["values"], capped)
     fig_layout = layout(
         f"{title} {panel['title']}".strip(),
         axis_title(x["label"], x["unit"]),
@@ -492,7 +707,8 @@ def panel_figure(panel: dict, title: str = "") -> dict:
     if x.get("log"):
         fig_layout["xaxis"]["type"] = "log"
     references = panel.get("references") or []
-    fig_layout["shapes"] = hysteresis_shapes(panel.get("hysteresis") or []) + [
+    bands = panel.get("hysteresis") or []
+    fig_layout["shapes"] = hysteresis_shapes(bands, x["values"], bool(x.get("log"))) + [
         {"type": "line", "xref": "x", "yref": "paper", "x0": r["x"], "x1": r["x"], "y0": 0,
          "y1": 1, "line": {"dash": "dash", "width": 1}}
         for r in references
@@ -502,6 +718,259 @@ def panel_figure(panel: dict, title: str = "") -> dict:
          "showarrow": False, "xanchor": "left"}
         for r in references
     ]  # fmt: skip
+    notes = [n for n in _panel_notes(panel) if n]
+    if notes:
+        fig_layout["annotations"] += notes_annotations(notes, width=90)
+        fig_layout["margin"]["t"] = notes_margin(fig_layout["annotations"][-1:])
+        fig_layout["title"].update(y=0.99, yref="container", yanchor="top")
+    return {"data": data, "layout": fig_layout}
+
+
+# ---- card-driven wells ------------------------------------------------------------------------
+NO_CARD = (
+    "This chart is for dynamometer-card wells (a card or card-shape load); this result has the "
+    "synthetic Eq. 22 load or no card study."
+)
+LINE_GREY = "#8a8a8a"
+
+
+def _notes_on_top(fig_layout: dict, notes: Sequence[str]) -> None:
+    fig_layout["annotations"] = fig_layout.get("annotations", []) + notes_annotations(notes)
+    fig_layout["margin"]["t"] = notes_margin(fig_layout["annotations"])
+    fig_layout["title"].update(y=0.99, yref="container", yanchor="top")
+
+
+def card_chart(payload: dict) -> dict:
+    """The surface card: polished-rod load against position as measured, and as the model
+    integrates it (read back from the fitted crank torque; gaps near the dead centres)."""
+    r = payload.get("result") or {}
+    if not r.get("measured_position"):
+        return empty_figure("Dynamometer card", NO_CARD)
+    measured = trace(
+        r["measured_position"], r["measured_load"], "card as measured", "lines",
+        line={"color": COLORS["up"], "width": 2},
+        hovertemplate="position %{x:.3f} m<br>load %{y:,.0f} N<extra></extra>",
+    )  # fmt: skip
+    position = r["position"] + r["position"][:1]
+    model_load = r["model_load"] + r["model_load"][:1]
+    model = trace(
+        position, model_load, "as the model uses it (24-harmonic torque fit)", "lines",
+        line={"color": COLORS["down"], "width": 1.6, "dash": "dash"}, connectgaps=False,
+        hovertemplate="position %{x:.3f} m<br>load %{y:,.0f} N<extra></extra>",
+    )  # fmt: skip
+    fig_layout = layout("Dynamometer card", "polished-rod position [m]", "polished-rod load [N]")
+    _notes_on_top(
+        fig_layout, [f"structural unbalance B_W {r['B_W']:,.0f} N; work per stroke is the area"]
+    )
+    return {"data": [measured, model], "layout": fig_layout}
+
+
+def gearbox_torque_chart(payload: dict) -> dict:
+    """Net gearbox (crank) torque over one turn against the reducer rating, with the rod-load
+    torque and the counterbalance torque it is the sum of (Eq. 15)."""
+    r = payload.get("result") or {}
+    if not r.get("theta"):
+        return empty_figure("Gearbox torque", NO_CARD)
+    degrees = [math.degrees(t) for t in r["theta"]]
+    hover = "crank %{x:.0f}°<br>%{y:,.0f} N·m<extra></extra>"
+    data = [
+        trace(degrees, r["rod_torque"], "rod load TF·(PRL − B_W)", line={"color": LINE_GREY,
+              "dash": "dash", "width": 1.4}, hovertemplate=hover),
+        trace(degrees, r["counterbalance_torque"], "counterbalance −M_C sin(θ − τ)",
+              line={"color": COLORS["recommended"], "dash": "dot", "width": 1.4},
+              hovertemplate=hover),
+        trace(degrees, r["net_torque"], "net gearbox torque (Eq. 15)",
+              line={"color": COLORS["up"], "width": 2.2}, hovertemplate=hover),
+        trace(degrees, r["model_torque"], "as the model uses it (fit)",
+              line={"color": COLORS["down"], "width": 1.2, "dash": "dash"}, hovertemplate=hover),
+    ]  # fmt: skip
+    fig_layout = layout("Gearbox torque over a crank turn", "crank angle θ [deg]", "torque [N·m]")
+    fig_layout["xaxis"].update(tickmode="array", tickvals=[0, 90, 180, 270, 360])
+    rating = r.get("rating")
+    notes = [
+        f"peak {r['peak']:,.0f} N·m (upstroke {r['upstroke_peak']:,.0f}, downstroke "
+        f"{r['downstroke_peak']:,.0f}); {r['balance_state']}, M_C {r['M_C']:,.0f} N·m"
+    ]
+    if rating:
+        style = {"color": COLORS["slip"], "dash": "longdash", "width": 1.2}
+        for sign in (1, -1):
+            data.append(
+                trace([0, 360], [sign * rating] * 2, "reducer rating", line=style,
+                      showlegend=sign == 1, hoverinfo="skip")
+            )  # fmt: skip
+        notes.append(f"{r['peak_percent_of_rating']:.0f} % of the {rating:,.0f} N·m rating")
+    else:
+        notes.append("reducer rating unknown: give gearbox.torque_rating")
+    _notes_on_top(fig_layout, notes)
+    return {"data": data, "layout": fig_layout}
+
+
+def _excitation_trace(e: dict, spm: list[float], name: str, **extra) -> dict:
+    hover = f"{e['name']}: %{{y:.1f}} rad/s<extra></extra>"
+    return trace(spm, [e["per_spm"] * s for s in spm], name, hovertemplate=hover, **extra)
+
+
+HARMONIC_GROUPS = {"driven": "driven shaft", "motor": "motor shaft", "belt_pass": "belt pass"}
+HARMONIC_STYLES = {
+    "driven": {"color": COLORS["recommended"], "dash": "solid"},
+    "motor": {"color": COLORS["current"], "dash": "solid"},
+    "belt_pass": {"color": COLORS["down"], "dash": "dash"},
+}
+
+
+def harmonic_margin_chart(payload: dict) -> dict:
+    """Excitation frequencies against pumping speed (crank harmonics, shaft orders, belt pass)
+    and the belt-mode band over the operating slip angles, inertia and preloads; the smallest
+    margin at the well's speed is stated."""
+    r = payload.get("result") or {}
+    if not r.get("excitations"):
+        return empty_figure("Harmonic margin to the belt mode", NO_CARD)
+    low, high = r["spm_range"]
+    spm = [low, high]
+    band = r["band"]
+    data = [
+        trace(spm + spm[::-1], [band["low"]] * 2 + [band["high"]] * 2,
+              f"belt mode {band['low']:.0f}–{band['high']:.0f} rad/s", fill="toself",
+              fillcolor="rgba(178,34,34,0.18)", line={"width": 0}, hoverinfo="skip")
+    ]  # fmt: skip
+    crank = [e for e in r["excitations"] if e["kind"] == "crank"]
+    for i, e in enumerate(crank):
+        data.append(
+            _excitation_trace(e, spm, f"crank harmonics 1–{len(crank)}x", legendgroup="crank",
+                              showlegend=i == 0, line={"color": LINE_GREY, "width": 0.8})
+        )  # fmt: skip
+    for kind, label in HARMONIC_GROUPS.items():
+        group = [e for e in r["excitations"] if e["kind"] == kind]
+        orders = ", ".join(f"{e['order']}x" for e in group)
+        for i, e in enumerate(group):
+            style = {**HARMONIC_STYLES[kind], "width": 1.6 if e["order"] == 1 else 1.0}
+            data.append(_excitation_trace(e, spm, f"{label} {orders}", line=style,
+                                          legendgroup=kind, showlegend=i == 0))  # fmt: skip
+    top = max(band["high"], max(e["per_spm"] * high for e in r["excitations"])) * 1.3
+    bottom = crank[0]["per_spm"] * low * 0.8
+    line = {"color": "#222", "dash": "dot", "width": 1.2}
+    data.append(trace([r["spm"]] * 2, [bottom, top], "this well", line=line, hoverinfo="skip"))
+    fig_layout = layout(
+        "Harmonic margin to the belt mode", "pumping speed N [1/min]", "frequency [rad/s]"
+    )
+    fig_layout["yaxis"]["type"] = "log"
+    fig_layout["yaxis"]["dtick"] = 1  # decade labels only
+    closest = r["smallest"]
+    where = (
+        "inside"
+        if closest["side"] == "inside"
+        else f"{100 * closest['margin']:.0f} % {closest['side']}"
+    )
+    _notes_on_top(fig_layout, [
+        f"closest at {r['spm']:.2f} 1/min: {closest['name']}, {closest['frequency']:.0f} rad/s, "
+        f"{where} the belt mode",
+        f"card harmonics up to {r['highest_crank_harmonic']}x crank; band: α 0–"
+        f"{band['alpha_max']:.2f} rad, J_bs {band['J_min']:.1f}–{band['J_max']:.1f} kg·m², "
+        f"F0 {min(band['preloads']):,.0f}–{max(band['preloads']):,.0f} N",
+    ])  # fmt: skip
+    return {"data": data, "layout": fig_layout}
+
+
+SPEED_CARD_NOTES = {
+    "fixed": "card fixed in crank angle",
+    "rescaled": "card's dynamic part × (N/N0)² (rigid rods)",
+}
+# (series key, row, trace name, y title, colour, right-hand axis)
+SPEED_PANELS = (
+    ("loss_percent", 1, "loss [%]", "loss [%]", "up", False),
+    ("loss_kwh_per_day", 2, "energy lost [kWh/day]", "lost [kWh/d]", "down", False),
+    ("slip_utilisation", 3, "slip utilisation max|Fe|/Fe_max [-]", "Fe/Fe_max [-]", "slip",
+     False),
+    ("A_omega1", 4, "motor-pulley speed amplitude A_ω1 [rad/s]", "A_ω1 [rad/s]", "current",
+     False),
+    ("A_delta", 4, "belt stretch amplitude A_δ [m] (right)", "A_δ [m]", "recommended", True),
+)  # fmt: skip
+
+
+def pumping_speed_chart(payload: dict) -> dict:
+    """Loss %, energy lost per day, slip utilisation and the ω1 and belt-stretch amplitudes
+    against pumping speed (VFD-style), the validity range shaded, the assumptions stated."""
+    r = payload.get("result") or {}
+    points = r.get("points") or []
+    if not points:
+        return empty_figure("Pumping-speed sweep", NO_CARD)
+    x = [p["spm"] for p in points]
+    fig_layout = layout("Pumping-speed sweep (VFD)", "", "")
+    fig_layout["grid"] = {"rows": 4, "columns": 1, "pattern": "coupled",
+                          "roworder": "top to bottom"}  # fmt: skip
+    data = []
+    for key, row, name, y_title, color, right in SPEED_PANELS:
+        axis = "5" if right else ("" if row == 1 else str(row))
+        if right:
+            fig_layout["yaxis5"] = right_axis(y_title, "y4")
+        else:
+            fig_layout[f"yaxis{axis}"] = {"title": {"text": y_title}, "automargin": True}
+        symbols = ["circle" if p["valid"] else "circle-open" for p in points]
+        line = {"color": COLORS[color], "dash": "dash" if right else "solid"}
+        hover = f"%{{x:.2f}} 1/min<br>{y_title}: %{{y:.4g}}<extra></extra>"
+        if right:  # the stretch follows the speed amplitude closely: diamonds tell them apart
+            symbols = ["diamond" if p["valid"] else "diamond-open" for p in points]
+        data.append(
+            trace(x, [p[key] for p in points], name, "lines+markers", xaxis="x",
+                  yaxis=f"y{axis}", line=line, marker={"symbol": symbols, "size": 7},
+                  hovertemplate=hover)
+        )  # fmt: skip
+    fig_layout["xaxis"]["title"] = {"text": "pumping speed N [1/min]"}
+    fig_layout["yaxis4"]["title"]["text"] = "A_ω1 [rad/s]"
+    valid_low, valid_high = r["validity_spm"]
+    fig_layout["shapes"] = [
+        band_shape(valid_low, valid_high, "rgba(40,160,80,0.10)", "valid range"),
+        {"type": "line", "xref": "x", "yref": "paper", "x0": r["spm0"], "x1": r["spm0"],
+         "y0": 0, "y1": 1, "line": {"dash": "dot", "width": 1.2, "color": "#222"}},
+    ]  # fmt: skip
+    fig_layout["margin"]["r"] = 70
+    card = SPEED_CARD_NOTES.get(r.get("card"), "")
+    _notes_on_top(fig_layout, [
+        f"this well {r['spm0']:.2f} 1/min (dotted); valid {valid_low:.1f}–{valid_high:.1f} "
+        "1/min (shaded; open markers outside)",
+        f"VFD: n0 scaled at constant slip rpm and torque (no field weakening); {card}",
+    ])  # fmt: skip
+    return {"data": data, "layout": fig_layout}
+
+
+def fluid_load_chart(payload: dict) -> dict:
+    """Loss % and slip utilisation against the peak net gearbox torque as % of the reducer
+    rating as the fluid load changes (the analogue of the paper's Fig. 19)."""
+    r = payload.get("result") or {}
+    points = [p for p in r.get("points") or []]
+    title = "Energy against fluid load"
+    if not points:
+        return empty_figure(title, NO_CARD)
+    rated = r.get("rating") is not None
+    x = [p["peak_percent_of_rating"] if rated else p["peak_torque"] for p in points]
+    x_title = ("peak net gearbox torque [% of rating]" if rated
+               else "peak net gearbox torque [N·m]")  # fmt: skip
+    text = [f"fluid load x{p['scale']:g}" for p in points]
+    data = [
+        trace(x, [p["loss_percent"] for p in points], "loss", "lines+markers", text=text,
+              line={"color": COLORS["up"]},
+              hovertemplate="%{text}<br>%{x:.0f}<br>loss %{y:.3f} %<extra></extra>"),
+        trace(x, [p["slip_utilisation"] for p in points], "slip utilisation", "lines+markers",
+              yaxis="y2", text=text, line={"color": COLORS["slip"], "dash": "dash"},
+              hovertemplate="%{text}<br>%{x:.0f}<br>utilisation %{y:.3f}<extra></extra>"),
+    ]  # fmt: skip
+    own = next((p for p in points if p["scale"] == 1.0), None)
+    if own is not None:
+        data.append(_marker(x[points.index(own)], own["loss_percent"], "this well",
+                            COLORS["current"], "square", 12))  # fmt: skip
+    fig_layout = layout(title, x_title, LOSS_AXIS)
+    fig_layout["yaxis2"] = right_axis("slip utilisation [-]")
+    fig_layout["margin"]["r"] = 70
+    if rated:
+        fig_layout["shapes"] = [
+            {"type": "line", "xref": "x", "yref": "paper", "x0": 100, "x1": 100, "y0": 0,
+             "y1": 1, "line": {"dash": "longdash", "width": 1.2, "color": COLORS["slip"]}}
+        ]  # fmt: skip
+    notes = ["fluid load × s on the upstroke, downstroke kept; unit re-balanced at the same "
+             "counterbalance fraction"]  # fmt: skip
+    if rated:
+        notes.append("dashed red line: the reducer rating")
+    _notes_on_top(fig_layout, notes)
     return {"data": data, "layout": fig_layout}
 
 
@@ -542,7 +1011,60 @@ CHARTS: dict[str, Chart] = {
         ("recommend", "energy_vs_preload"), energy_vs_preload, {}, NO_PRELOAD
     ),
     "energy_vs_load": Chart(("energy_vs_load",), energy_vs_load, {}, NO_LOAD_SWEEP),
+    "card": Chart(("card_load",), card_chart, {}, NO_CARD),
+    "gearbox_torque": Chart(("card_load",), gearbox_torque_chart, {}, NO_CARD),
+    "harmonic_margin": Chart(("harmonic_margin",), harmonic_margin_chart, {}, NO_CARD),
+    "pumping_speed": Chart(("pumping_speed",), pumping_speed_chart, {}, NO_CARD),
+    "energy_vs_fluid_load": Chart(("fluid_load",), fluid_load_chart, {}, NO_CARD),
 }
+
+
+@dataclass(frozen=True)
+class View:
+    """A chart box of a result page: which chart, with which options, how it is labelled."""
+
+    id: str
+    chart: str
+    options: tuple[tuple[str, str], ...]
+    title: str
+    label: str
+    wide: bool = False
+    tall: bool = False
+
+    @property
+    def query(self) -> str:
+        return "".join(f"{'&' if i else '?'}{k}={v}" for i, (k, v) in enumerate(self.options))
+
+
+# The chart boxes of a result page in display order; only those a result can feed are listed.
+VIEWS: tuple[View, ...] = (
+    View("amplitude_frequency-A_theta1", "amplitude_frequency", (("measure", "A_theta1"),),
+         "Amplitude-frequency curve, driving pulley",
+         "Amplitude-frequency curve of the driving pulley"),
+    View("amplitude_frequency-A_theta2", "amplitude_frequency", (("measure", "A_theta2"),),
+         "Amplitude-frequency curve, driven pulley",
+         "Amplitude-frequency curve of the driven pulley"),
+    View("energy_vs_preload", "energy_vs_preload", (), "Energy against preload",
+         "Energy consumption against preload", wide=True),
+    View("card", "card", (), "Dynamometer card",
+         "Dynamometer card: polished-rod load against position, measured and as modelled"),
+    View("gearbox_torque", "gearbox_torque", (), "Gearbox torque",
+         "Net gearbox torque over a crank turn against the reducer rating"),
+    View("harmonic_margin", "harmonic_margin", (), "Harmonic margin",
+         "Excitation frequencies against pumping speed and the belt-mode band"),
+    View("energy_vs_fluid_load", "energy_vs_fluid_load", (), "Energy against fluid load",
+         "Belt-drive loss and slip utilisation against peak gearbox torque"),
+    View("pumping_speed", "pumping_speed", (), "Pumping-speed sweep",
+         "Loss, energy per day, slip utilisation and amplitudes against pumping speed",
+         wide=True, tall=True),
+    View("energy_vs_load", "energy_vs_load", (), "Energy against load torque",
+         "Energy consumption against load torque"),
+    View("stiffness_amplitude", "stiffness_amplitude", (), "Equivalent stiffness amplitude",
+         "Equivalent stiffness amplitude"),
+    View("time_series", "time_series", (("span", "last_cycle"),), "One load cycle",
+         "Speeds, belt tensions, slip angle and torques over one load cycle", wide=True,
+         tall=True),
+)  # fmt: skip
 
 
 def section_for(kind: str, payload: dict, source_kind: str) -> dict | None:
@@ -562,6 +1084,12 @@ def _source(kind: str, payload: dict, chart: Chart) -> dict | None:
 def available(kind: str, payload: dict) -> list[str]:
     """Charts a result of ``kind`` can draw."""
     return [name for name, chart in CHARTS.items() if _source(kind, payload, chart)]
+
+
+def views(kind: str, payload: dict) -> list[View]:
+    """The chart boxes a result of ``kind`` fills, in display order (no empty boxes)."""
+    drawable = set(available(kind, payload))
+    return [v for v in VIEWS if v.chart in drawable]
 
 
 def missing(kind: str, payload: dict) -> dict[str, str]:

@@ -227,6 +227,32 @@ def test_full_report_shows_progress_then_charts_and_the_apis_numbers(
     )
 
 
+def test_card_well_report_draws_every_listed_chart_and_no_empty_box(ui, screenshot_dir):
+    wells = api_json(ui, "wells?limit=50")["items"]
+    well = next(w for w in wells if w["name"] == example_wells()[0].name)
+    ui.goto(f"/wells/{well['id']}")
+    ui.get_by_label("Resolution").select_option("quick")
+    ui.get_by_role("button", name="Run full report").click()
+    expect(ui.locator("#results")).to_be_visible(timeout=REPORT_TIMEOUT)
+    job_id = ui.locator("#results").get_attribute("data-job")
+    listing = api_json(ui, f"jobs/{job_id}/charts")
+    expected = {"card", "gearbox_torque", "harmonic_margin", "pumping_speed",
+                "energy_vs_fluid_load", "energy_vs_preload", "time_series"}  # fmt: skip
+    assert {v["chart"] for v in listing["views"]} == expected
+    boxes = ui.locator("#results .chart")
+    expect(boxes).to_have_count(len(listing["views"]))
+    for i in range(len(listing["views"])):
+        expect(boxes.nth(i).locator("svg.main-svg").first).to_be_attached(timeout=30_000)
+        assert boxes.nth(i).get_attribute("data-state") == "drawn"  # no message, no blank box
+    assert {"card as measured", "as the model uses it (24-harmonic torque fit)"} <= legend_names(
+        ui, "#chart-card"
+    )
+    assert "reducer rating" in legend_names(ui, "#chart-gearbox-torque")
+    assert "this well" in legend_names(ui, "#chart-harmonic-margin")
+    expect(ui.locator("#charts-missing")).to_contain_text("amplitude frequency")
+    shoot(ui, screenshot_dir, "well-card-report")
+
+
 # ---- batch, compare, paper --------------------------------------------------------------------
 def test_batch_from_the_fleet_shows_progress_and_fills_the_row(ui, synthetic_well, screenshot_dir):
     ui.goto("/")
@@ -263,12 +289,28 @@ def test_compare_two_analyses_side_by_side(ui, synthetic_well, screenshot_dir):
 def test_paper_page_regenerates_every_case(ui, screenshot_dir):
     ui.goto("/paper")
     charts = ui.locator(".paper-chart")
-    expect(charts).to_have_count(6)
-    for i in range(6):
+    expect(charts).to_have_count(9)  # 3 single charts, 3 sweeps with A_δ and A_θ1 each
+    for i in range(9):
         expect(charts.nth(i).locator("svg.main-svg").first).to_be_attached(timeout=30_000)
-    assert {"up sweep", "down sweep"} <= legend_names(ui, "#paper-sec323")
+    for case in ("sec323", "sec325a", "sec325b"):
+        for measure in ("A_delta", "A_theta1"):
+            selector = f"#paper-{case}-{measure}"
+            names = legend_names(ui, selector)
+            assert {"up sweep", "down sweep", "J-cycle min–max (up)"} <= names, selector
+            assert not any(name.startswith("jump") for name in names), selector
+            assert ui.locator(f"{selector} .shapelayer path").count() == 0  # no band shaded
+            expect(ui.locator(f"{selector} .annotation-text").first).to_contain_text(
+                "no hysteresis and no jump"
+            )
     assert "loss" in legend_names(ui, "#paper-sec41")
     shoot(ui, screenshot_dir, "paper")
+    ui.set_viewport_size({"width": 390, "height": 844})  # phone: draw again at that width
+    ui.goto("/paper")
+    for i in range(9):
+        expect(charts.nth(i).locator("svg.main-svg").first).to_be_attached(timeout=30_000)
+    width = ui.evaluate("document.documentElement.scrollWidth")
+    assert width <= 390, f"paper page scrolls sideways on a phone: {width} px"
+    shoot(ui, screenshot_dir, "paper-phone")
 
 
 def test_unknown_well_is_an_error_page_and_tablet_layout_fits(ui, synthetic_well, screenshot_dir):

@@ -1,15 +1,17 @@
 """Every figure of app.charts on real payloads: plotly-valid, named traces, axis titles in units.
 
 Payloads come from the job tasks (a full report on the first example well with the synthetic
-Eq. 22 load and coarse grids, about 2 s) and the paper page's sec323 sweep, which has jumps and
-hysteresis bands on its coarse grid.
+Eq. 22 load and coarse grids, about 2 s), the paper page's sweeps (no hysteresis) and a Duffing
+oscillator with a real hysteresis through the same detection rule.
 """
 
 from __future__ import annotations
 
 import re
 import time
+from dataclasses import asdict
 
+import numpy as np
 import plotly.graph_objects as go
 import pytest
 from conftest import well_body
@@ -18,6 +20,9 @@ from app import charts, paper_views
 from app.jobs import tasks
 from app.schemas import example_wells
 from bds_model.figures import run_figure
+from bds_model.integrate import belt_mode_frequency
+from bds_model.jumps import sweep_verdict
+from bds_model.well import well_summary, well_to_scenario
 
 SYNTHETIC_LOAD = {"kind": "synthetic", "M0": -1000.0, "M1": 1000.0, "M2": 4200.0, "omega_f": 1.0}
 SMALL_REPORT = {
@@ -156,13 +161,42 @@ def test_a_preload_section_draws_the_same_curve_as_its_recommendation(report):
     assert marked["y"][0] == pytest.approx(rec["loss_percent"], rel=1e-12)
 
 
-def test_sweep_chart_marks_jumps_and_hysteresis_of_the_paper_sweep(sweep):
-    result = sweep["result"]
-    figure = charts.amplitude_frequency(sweep, "A_theta1")
+def duffing_payload() -> dict:
+    """An amplitude-frequency payload with a real hysteresis: a Duffing oscillator's harmonic
+    balance (the two stable branches between its folds) through the project's detection rule."""
+    omega = np.round(np.arange(0.8, 1.6 + 1e-9, 0.02), 10)
+    up, down = [], []
+    for w in omega:
+        d = 1.0 - w**2  # A² roots of (9/16 β²) u³ + (3/2 β d) u² + (d² + c² ω²) u − F² = 0
+        u = np.roots([9 / 16 * 0.04, 1.5 * 0.2 * d, d**2 + (0.1 * w) ** 2, -0.09])
+        roots = np.sqrt(np.sort(u.real[(abs(u.imag) < 1e-9) & (u.real > 0)]))
+        up.append(roots[-1])
+        down.append(roots[0])
+    verdict = sweep_verdict(omega, {"up": up, "down": down})
+    curves = {
+        d: {"values": {"A_theta1": list(map(float, y))}, "converged": [True] * omega.size,
+            "jumps": {"A_theta1": [asdict(j) for j in verdict.jumps[d]]}}
+        for d, y in (("up", up), ("down", down))
+    }  # fmt: skip
+    return {
+        "result": {
+            "variable": "omega_f",
+            "frequencies": [float(w) for w in omega],
+            "curves": curves,
+            "hysteresis": {"A_theta1": [asdict(b) for b in verdict.hysteresis]},
+            "largest_difference": {"A_theta1": verdict.largest_difference},
+        }
+    }
+
+
+def test_sweep_chart_draws_a_real_hysteresis_and_its_jumps():
+    payload = duffing_payload()
+    result = payload["result"]
+    figure = charts.amplitude_frequency(payload, "A_theta1")
     assert_well_formed(figure)
     assert figure["layout"]["xaxis"]["title"]["text"] == "load frequency ω_f [rad/s]"
     jumps = [(d, j) for d, c in result["curves"].items() for j in c["jumps"]["A_theta1"]]
-    assert jumps, "the coarse sec323 sweep has a jump (its grid skips the transition)"
+    assert len(jumps) == 2  # falls off the resonant branch going up, jumps onto it going down
     for direction, jump in jumps:
         segment = next(t for t in figure["data"] if t["name"] == f"jump ({direction} sweep)")
         assert segment["x"][:3] == [jump["frequency_from"], jump["frequency_to"], None]
@@ -171,14 +205,42 @@ def test_sweep_chart_marks_jumps_and_hysteresis_of_the_paper_sweep(sweep):
         curve = result["curves"][direction]["values"]["A_theta1"]
         landing = result["frequencies"].index(jump["frequency_to"])
         assert curve[landing] == pytest.approx(jump["amplitude_to"], rel=1e-12)
-    bands = result["hysteresis"]["A_theta1"]
-    shapes = figure["layout"]["shapes"]
-    assert [(s["x0"], s["x1"]) for s in shapes] == [
-        (b["frequency_low"], b["frequency_high"]) for b in bands
-    ]
-    assert figure["layout"]["annotations"][0]["text"] == f"{len(bands)} hysteresis band(s)"
+    (band,) = result["hysteresis"]["A_theta1"]
+    (shape,) = figure["layout"]["shapes"]
+    # shaded half-way to the neighbouring samples, where the band's true edges lie
+    grid = result["frequencies"]
+    low, high = grid.index(band["frequency_low"]), grid.index(band["frequency_high"])
+    assert shape["x0"] == pytest.approx(0.5 * (grid[low - 1] + grid[low]))
+    assert shape["x1"] == pytest.approx(0.5 * (grid[high] + grid[high + 1]))
+    note = figure["layout"]["annotations"][0]["text"]
+    assert note.startswith("1 hysteresis band(s), 2 jump(s)")
     styles = {t["name"]: t["line"]["dash"] for t in figure["data"] if "sweep" in t["name"]}
     assert styles["up sweep"] != styles["down sweep"]  # distinct styles up and down
+
+
+@pytest.mark.parametrize("case", ["sec323", "sec325a", "sec325b"])
+def test_paper_sweeps_draw_no_hysteresis_and_no_jump(case):
+    payload = paper_views.paper_figure(case)
+    result = payload["result"]
+    assert result["frequencies"][0] == 40.0 and result["frequencies"][-1] == 400.0
+    assert result["inertia"] == "frozen" and all(
+        all(c["converged"]) for c in result["curves"].values()
+    )
+    for measure in paper_views.PAPER_FIGURES[case].measures:
+        figure = paper_views.paper_chart(case, measure)
+        assert_well_formed(figure)
+        names = {t["name"] for t in figure["data"]}
+        assert not any(name.startswith("jump") for name in names)
+        assert {"up sweep", "down sweep", "J-cycle min–max (up)"} <= names
+        assert figure["layout"]["shapes"] == []
+        text = figure["layout"]["annotations"][0]["text"].replace("<br>", " ")
+        assert text.startswith("no hysteresis and no jump: up and down sweeps agree within")
+        # the envelope holds the mean at every point
+        up = result["curves"]["up"]
+        for low, mean, high in zip(
+            up["minimum"][measure], up["values"][measure], up["maximum"][measure], strict=True
+        ):
+            assert low <= mean <= high
 
 
 def test_stable_and_unstable_parts_split_the_sweep_where_computed(sweep):
@@ -281,6 +343,11 @@ def test_chart_endpoints_take_options_and_pages_serve_figures(client):
     charts_url = f"/api/v1/jobs/{job['id']}/charts"
     listing = client.get(charts_url).json()
     assert [c["name"] for c in listing["charts"]] == ["energy_vs_preload"]
+    assert listing["views"] == [
+        {"id": "energy_vs_preload", "chart": "energy_vs_preload",
+         "href": f"{charts_url}/energy_vs_preload", "title": "Energy against preload",
+         "label": "Energy consumption against preload", "wide": True, "tall": False}
+    ]  # fmt: skip
     reasons = {m["name"]: m["reason"] for m in listing["missing"]}
     assert reasons["time_series"] == charts.NO_SIMULATION
     figure = client.get(f"{charts_url}/energy_vs_preload").json()
@@ -300,3 +367,90 @@ def test_chart_endpoints_take_options_and_pages_serve_figures(client):
     assert savings["data"][0]["y"] == ["charts"]
     assert savings["data"][0]["x"] == [rec["yearly_money_saving"]]
     assert client.get("/paper/nope/figure.json").status_code == 404
+
+
+# ---- card-driven wells -----------------------------------------------------------------------
+CARD_CHARTS = {"card", "gearbox_torque", "harmonic_margin", "pumping_speed",
+               "energy_vs_fluid_load"}  # fmt: skip
+CARD_TRACES = {
+    "card": {"card as measured", "as the model uses it (24-harmonic torque fit)"},
+    "gearbox_torque": {"net gearbox torque (Eq. 15)", "rod load TF·(PRL − B_W)",
+                       "counterbalance −M_C sin(θ − τ)", "reducer rating"},
+    "harmonic_margin": {"crank harmonics 1–", "motor shaft 1x, 2x", "driven shaft 1x, 2x",
+                        "belt pass 1x, 2x, 3x", "this well", "belt mode "},
+    "pumping_speed": {"loss [%]", "energy lost [kWh/day]", "slip utilisation max|Fe|/Fe_max [-]",
+                      "motor-pulley speed amplitude A_ω1 [rad/s]"},
+    "energy_vs_fluid_load": {"loss", "slip utilisation", "this well"},
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def card_reports() -> dict:
+    """Full reports of every example well (all card-driven) at the default resolution."""
+    return {
+        w.name: (w, tasks.full_report(w.model_dump(mode="json"), {}, lambda f, m="": None))
+        for w in example_wells()
+    }
+
+
+def test_card_reports_draw_every_card_chart_with_data(card_reports):
+    for name, (_, report) in card_reports.items():
+        assert CARD_CHARTS | {"energy_vs_preload", "time_series"} == set(
+            charts.available("full_report", report)
+        ), name
+        assert set(charts.missing("full_report", report)) == {
+            "amplitude_frequency", "stiffness_amplitude", "energy_vs_load"
+        }  # fmt: skip
+        views = [v.chart for v in charts.views("full_report", report)]
+        assert set(views) == CARD_CHARTS | {"energy_vs_preload", "time_series"}
+        for chart in CARD_CHARTS:
+            figure = charts.figure("full_report", report, chart)
+            assert_well_formed(figure)
+            assert figure["data"], (name, chart)
+            names = {t["name"] for t in named_traces(figure)}
+            for wanted in CARD_TRACES[chart]:  # a name, or the start of one
+                assert any(n.startswith(wanted) for n in names), (name, chart, wanted, names)
+            for t in figure["data"]:
+                assert any(v is not None for v in t["y"]), (name, chart, t["name"])
+
+
+def test_card_report_studies_are_the_wells_own_figures(card_reports):
+    for name, (well, report) in card_reports.items():
+        sections = report["sections"]
+        own_loss = sections["recommend"]["result"]["current_loss_percent"]
+        speed = next(p for p in sections["pumping_speed"]["result"]["points"] if p["factor"] == 1)
+        fluid = next(p for p in sections["fluid_load"]["result"]["points"] if p["scale"] == 1)
+        assert speed["loss_percent"] == pytest.approx(own_loss, rel=1e-6), name
+        assert fluid["loss_percent"] == pytest.approx(own_loss, rel=1e-6), name
+        glance = well_summary(well)
+        assert fluid["peak_percent_of_rating"] == pytest.approx(
+            100 * glance.peak_torque / glance.gearbox_rating, rel=1e-12
+        )
+        assert sections["card_load"]["result"]["peak"] == glance.peak_torque
+        band = sections["harmonic_margin"]["result"]["band"]
+        assert band["low"] <= belt_mode_frequency(well_to_scenario(well)) <= band["high"], name
+        # the margin chart draws the band it was given and states the smallest margin
+        figure = charts.figure("full_report", report, "harmonic_margin")
+        band_trace = next(t for t in figure["data"] if t["name"].startswith("belt mode"))
+        assert min(band_trace["y"]) == band["low"] and max(band_trace["y"]) == band["high"]
+        smallest = sections["harmonic_margin"]["result"]["smallest"]["name"]
+        assert smallest in figure["layout"]["annotations"][0]["text"].replace("<br>", " ")
+
+
+def test_pumping_speed_chart_shows_validity_and_assumptions(card_reports):
+    _, report = next(iter(card_reports.values()))
+    result = report["sections"]["pumping_speed"]["result"]
+    figure = charts.figure("full_report", report, "pumping_speed")
+    valid = next(s for s in figure["layout"]["shapes"] if s.get("name") == "valid range")
+    assert (valid["x0"], valid["x1"]) == tuple(result["validity_spm"])
+    notes = figure["layout"]["annotations"][0]["text"].replace("<br>", " ")
+    assert "VFD" in notes and "slip rpm" in notes and "(N/N0)²" in notes
+    loss = next(t for t in figure["data"] if t["name"] == "loss [%]")
+    symbols = loss["marker"]["symbol"]
+    assert symbols == ["circle" if p["valid"] else "circle-open" for p in result["points"]]
+
+
+def test_synthetic_report_lists_no_card_chart(report):
+    assert not CARD_CHARTS & set(charts.available("full_report", report))
+    assert CARD_CHARTS <= set(charts.missing("full_report", report))
+    assert charts.missing("full_report", report)["card"] == charts.NO_CARD
