@@ -77,6 +77,7 @@ def serve_command(args: argparse.Namespace) -> int:
     from app.db import make_engine, migrate, startup_lock
     from app.main import create_app
     from app.seed import load_examples
+    from app.serving import uvicorn_options
 
     settings = _settings(args)
     check_binding(settings)
@@ -92,10 +93,7 @@ def serve_command(args: argparse.Namespace) -> int:
     app = create_app(settings)
     print(f"bds-energy at {settings.base_url}/  (API {settings.base_url}/api/v1/docs)", flush=True)
     # uvicorn turns SIGINT/SIGTERM into a graceful shutdown; the lifespan stops the coordinator.
-    # keep-alive longer than clients' pool reuse, so a reused connection is not closed under them
-    uvicorn.run(
-        app, host=settings.host, port=settings.port, log_level="info", timeout_keep_alive=30
-    )
+    uvicorn.run(app, **uvicorn_options(settings))
     return 0
 
 

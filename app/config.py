@@ -34,6 +34,19 @@ class Settings(BaseSettings):
     cors_origins: list[str] = Field(
         default_factory=list, description="Origins allowed cross-origin (CORS); empty = off"
     )
+    allowed_hosts: list[str] = Field(
+        default_factory=list,
+        description="Host header names accepted besides the bound address and the loopback "
+        'names; ["*"] accepts any (the default when bound to 0.0.0.0 or ::)',
+    )
+    secret_key: SecretStr | None = Field(
+        None,
+        description="Key that signs page tokens; default a random key kept in the database "
+        "(shared by every API host on it)",
+    )
+    require_if_match: bool = Field(
+        False, description="PUT, PATCH and DELETE of a well need If-Match (428 without)"
+    )
     embed_worker: bool = Field(True, description="Run the job coordinator inside `bds serve`")
     load_examples: bool = Field(True, description="Load the example wells into an empty database")
 
@@ -43,6 +56,28 @@ class Settings(BaseSettings):
     max_preloads: int = Field(100, ge=1, description="Preloads per energy-vs-preload sweep")
     max_simulated_time: float = Field(600.0, gt=0, description="Simulated time per run [s]")
     max_request_body: int = Field(5_000_000, ge=1024, description="Request body size [bytes]")
+    max_batch_jobs: int = Field(2000, ge=1, description="Jobs per batch (wells x analyses)")
+    max_csv_cell: int = Field(
+        1_000_000, ge=1024, description="Characters per CSV cell (a 5000-point card fits)"
+    )
+    max_event_streams: int = Field(
+        500, ge=1, description="Open progress streams (SSE) in total; 503 beyond"
+    )
+    max_event_streams_per_client: int = Field(
+        50, ge=1, description="Open progress streams per client address; 429 beyond"
+    )
+    max_auth_failures: int = Field(
+        10, ge=1, description="Failed logins or bearer tokens per client and minute; 429 beyond"
+    )
+    session_seconds: float = Field(
+        12 * 3600.0, gt=0, description="Lifetime of a dashboard login session [s]"
+    )
+    request_read_timeout: float = Field(
+        20.0,
+        gt=0,
+        description="Time a client gets to send a whole request (headers and "
+        "body) and to send a first request on a new connection [s]",
+    )
     job_time_budget: float = Field(1800.0, gt=0, description="Wall-clock budget of one job [s]")
     job_stop_grace: float = Field(
         30.0,

@@ -1,8 +1,12 @@
 """Wells as CSV: one row per well, config flattened to ``section.parameter`` columns.
 
-``tags`` are joined with ``;``; values that are not scalars (tables, series) are JSON in the
-cell; a quantity may carry its unit (``12 in``). Empty cells take the schema default on import,
-``null`` sets None where the default is not None.
+``tags`` are joined with ``;`` (a JSON list when a tag holds ``;`` or edge spaces); values that
+are not scalars (tables, series) are JSON in the cell; a quantity may carry its unit
+(``12 in``). Empty cells take the schema default on import, ``null`` sets None where the
+default is not None.
+
+The export goes through :func:`app.csv_safe.csv_text` (RFC 4180, formula-safe cells); the
+import removes the formula prefix again, so an export always re-imports to the same wells.
 """
 
 from __future__ import annotations
@@ -10,22 +14,29 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import re
 from collections.abc import Iterable
 from functools import cache
 
 from pydantic import ValidationError
 
+from app.csv_safe import csv_text, unescape
 from app.page_views import DISPLAY_UNITS  # the editor's units, also the export's
-from app.problems import validation_errors
-from app.schemas import WellConfig, WellCreate, example_wells
+from app.problems import field_error, validation_errors
+from app.schemas import WellConfig, WellCreate, example_wells, simulation_errors
 from bds_model.cards import card_from_points
 from bds_model.units import from_si, to_si, unit_info
 
 META_COLUMNS = ("name", "field", "tags")
 NULL = "null"  # an explicit None, for fields whose default is not None
+MAX_CELL = 1_000_000  # [characters] default of BDS_MAX_CSV_CELL: a 5000-point card fits
+MAX_ERRORS = 100  # entries of a 422 about a file
+# The limits are checked per cell below; the csv module's own (131,072) would raise instead.
+csv.field_size_limit(max(csv.field_size_limit(), 1 << 30))
 
 
+# ---- writing ----------------------------------------------------------------------------------
 @cache
 def _defaults() -> dict[str, object]:
     return flatten(WellConfig().model_dump(mode="json"))
@@ -44,12 +55,22 @@ def flatten(data: dict, prefix: str = "") -> dict[str, object]:
 
 
 def unflatten(flat: dict[str, object]) -> dict:
+    """Inverse of :func:`flatten`; ``ValueError`` naming both columns when one path holds a
+    value and also sub-columns (``drive`` = ``{...}`` next to ``drive.D1``)."""
     nested: dict = {}
+    owner: dict[str, str] = {}  # path of a dict built here -> the column that made it
     for path, value in flat.items():
         *parents, leaf = path.split(".")
-        node = nested
+        node, walked = nested, ""
         for part in parents:
-            node = node.setdefault(part, {})
+            walked = f"{walked}.{part}" if walked else part
+            if part not in node:
+                node[part], owner[walked] = {}, path
+            elif walked not in owner:
+                raise ValueError(f"column {path!r} is inside column {walked!r}, which has a value")
+            node = node[part]
+        if leaf in node:
+            raise ValueError(f"column {path!r} has a value and also {owner[path]!r} inside it")
         node[leaf] = value
     return nested
 
@@ -99,19 +120,24 @@ def _cell(column: str, value, system: str = "si") -> str:
     return str(value)
 
 
+def _tags_cell(tags: list[str]) -> str:
+    joined = ";".join(tags)
+    ambiguous = any(";" in t or t != t.strip() or not t for t in tags) or joined.startswith("[")
+    return json.dumps(tags, ensure_ascii=False) if ambiguous else joined
+
+
 def wells_to_csv(configs: Iterable[dict], system: str = "si") -> str:
     """CSV text of well configurations (``WellConfig`` dumps); ``system="field"`` writes the
     physical values in oilfield units with their unit in the cell (``12 in``), which the
     import reads back."""
     flat_rows = [flatten(config) for config in configs]
     columns = _columns(flat_rows)
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow([*META_COLUMNS, *columns])
-    for flat in flat_rows:
-        meta = [flat.get("name", ""), flat.get("field", ""), ";".join(flat.get("tags") or [])]
-        writer.writerow([*meta, *(_cell(c, flat.get(c), system) for c in columns)])
-    return out.getvalue()
+    rows = [
+        [flat.get("name", ""), flat.get("field", ""), _tags_cell(flat.get("tags") or []),
+         *(_cell(c, flat.get(c), system) for c in columns)]
+        for flat in flat_rows
+    ]  # fmt: skip
+    return csv_text([*META_COLUMNS, *columns], rows)
 
 
 def template_csv() -> str:
@@ -119,17 +145,21 @@ def template_csv() -> str:
     return wells_to_csv(config.model_dump(mode="json") for config in example_wells())
 
 
+# ---- reading ----------------------------------------------------------------------------------
 class CsvImportError(ValueError):
-    """Rows that failed validation; ``errors`` has pydantic-style entries with the line."""
+    """A file that cannot be imported; ``errors`` has pydantic-style entries with the line."""
 
-    def __init__(self, errors: list[dict]):
-        super().__init__(f"{len(errors)} invalid cell(s)")
-        self.errors = errors
+    def __init__(self, errors: list[dict], status: int = 422, detail: str | None = None):
+        super().__init__(detail or f"{len(errors)} invalid cell(s)")
+        self.errors, self.status = errors[:MAX_ERRORS], status
+
+    def __reduce__(self):  # it crosses from the import helper process
+        return CsvImportError, (self.errors, self.status, str(self))
 
 
 def _parse_cell(text: str):
     """Numbers as numbers, JSON lists/objects as data, anything else (``"12 in"``) as text."""
-    text = text.strip()
+    text = unescape(text).strip()
     if text == NULL:
         return None
     for number in (int, float):
@@ -140,40 +170,129 @@ def _parse_cell(text: str):
     if text[:1] in "[{":
         try:
             return json.loads(text)
-        except json.JSONDecodeError:
+        except (json.JSONDecodeError, RecursionError):
             return text
     return text
 
 
-def _row_to_well(row: dict[str, str]) -> WellCreate:
-    cells = {
-        k: _parse_cell(v)
-        for k, v in row.items()
-        if k is not None and k not in META_COLUMNS and v is not None and v.strip()
-    }
-    config = unflatten(cells)
-    config["name"] = row.get("name") or ""
-    config["field"] = row.get("field") or ""
-    config["tags"] = [t.strip() for t in (row.get("tags") or "").split(";") if t.strip()]
-    return WellCreate.model_validate(config)
-
-
-def csv_to_wells(text: str) -> list[WellCreate]:
-    """Validated wells from CSV text; raises :class:`CsvImportError` listing every bad cell."""
-    reader = csv.DictReader(io.StringIO(text))
-    if not reader.fieldnames or "name" not in reader.fieldnames:
-        raise CsvImportError([{"loc": ["body", "header"], "msg": "a 'name' column is required"}])
-    wells, errors = [], []
-    for line, row in enumerate(reader, start=2):
+def _parse_tags(text: str) -> list:
+    text = unescape(text)
+    if text.startswith("["):
         try:
-            wells.append(_row_to_well(row))
-        except ValidationError as exc:
-            for entry in validation_errors(exc.errors()):
-                column = ".".join(str(p) for p in entry["loc"])
-                errors.append({**entry, "loc": ["body", f"line {line}", column]})
+            tags = json.loads(text)
+        except (json.JSONDecodeError, RecursionError):
+            tags = None
+        if isinstance(tags, list):
+            return tags
+    return [t.strip() for t in text.split(";") if t.strip()]
+
+
+def _row_to_config(header: list[str], cells: list[str]) -> dict:
+    """The configuration of one row (``ValueError`` for columns that overlap)."""
+    row = dict(zip(header, cells, strict=False))
+    values = {
+        k: _parse_cell(v) for k, v in row.items() if k not in META_COLUMNS and v and v.strip()
+    }
+    values["name"] = unescape(row.get("name") or "")
+    values["field"] = unescape(row.get("field") or "")
+    values["tags"] = _parse_tags(row.get("tags") or "")
+    return unflatten(values)
+
+
+def _header_errors(header: list[str]) -> list[dict]:
+    """A header rows can be read under: a name column, each column once."""
+
+    def error(column, msg):
+        return field_error(["body", "header", column], msg, "invalid_header")
+
+    if "name" not in header:
+        return [error("name", "a 'name' column is required")]
+    return [error(c, f"column {c!r} appears twice") for c in sorted(set(header))
+            if header.count(c) > 1]  # fmt: skip
+
+
+def _read_rows(text: str, max_cell: int) -> tuple[list[str], list[tuple[int, list[str]]]]:
+    """Header and (line, cells) of each non-empty row; bare CR ends a row, CR in quotes is data."""
+    reader = csv.reader(io.StringIO(text, newline=""), strict=True)
+    rows, header = [], None
+    try:
+        for cells in reader:
+            line = reader.line_num
+            too_long = [i for i, cell in enumerate(cells) if len(cell) > max_cell]
+            if too_long:
+                column = header[too_long[0]] if header and too_long[0] < len(header) else None
+                msg = f"a cell of {len(cells[too_long[0]])} characters exceeds {max_cell}"
+                loc = ["body", f"line {line}", column or f"cell {too_long[0] + 1}"]
+                raise CsvImportError([field_error(loc, msg, "limit_exceeded")])
+            if header is None:
+                header = cells
+            elif any(cells):
+                rows.append((line, cells))
+    except csv.Error as exc:
+        loc = ["body", f"line {reader.line_num}"]
+        raise CsvImportError([field_error(loc, f"not valid CSV: {exc}", "csv_syntax")]) from None
+    return header or [], rows
+
+
+Rows = list[tuple[int, list[str]]]  # (line, cells)
+
+
+def read_csv(text: str, max_rows: int, max_cell: int = MAX_CELL) -> tuple[list[str], Rows]:
+    """Header and rows of CSV text, checked for everything but the wells themselves (cheap);
+    :class:`CsvImportError` otherwise (413 for more than ``max_rows`` rows)."""
+    header, rows = _read_rows(text, max_cell)
+    errors = _header_errors(header)
+    if errors:
+        raise CsvImportError(errors)
+    if len(rows) > max_rows:
+        raise CsvImportError([], 413, f"{len(rows)} rows exceed BDS_MAX_BATCH_SIZE {max_rows}")
+    return header, rows
+
+
+def check_rows(header: list[str], rows: Rows) -> list[WellCreate]:
+    """The validated wells of ``rows``: schema and model checks (several ms a row);
+    :class:`CsvImportError` listing every bad cell."""
+    wells, errors = [], []
+    for line, cells in rows:
+        if len(cells) > len(header):
+            msg = f"{len(cells)} cells in a row under a header of {len(header)} columns"
+            errors.append(field_error(["body", f"line {line}"], msg, "row_too_long"))
+            continue
+        try:
+            config = _row_to_config(header, cells)
+        except ValueError as exc:
+            errors.append(field_error(["body", f"line {line}"], str(exc), "overlapping_columns"))
+            continue
+        errors += _validated_row(line, config, wells)
+        if len(errors) >= MAX_ERRORS:
+            break
     if errors:
         raise CsvImportError(errors)
     return wells
+
+
+def checked_configs(header: list[str], rows: Rows) -> list[dict]:
+    """:func:`check_rows` as plain configurations (they pickle and load fast)."""
+    return [well.model_dump(mode="json") for well in check_rows(header, rows)]
+
+
+def csv_to_wells(text: str, max_rows: int, max_cell: int = MAX_CELL) -> list[WellCreate]:
+    """Validated wells from CSV text; raises :class:`CsvImportError` listing every bad cell."""
+    return check_rows(*read_csv(text, max_rows, max_cell))
+
+
+def _validated_row(line: int, config: dict, wells: list[WellCreate]) -> list[dict]:
+    try:
+        well = WellCreate.model_validate(config)
+    except ValidationError as exc:
+        return [
+            {**entry, "loc": ["body", f"line {line}", ".".join(str(p) for p in entry["loc"])]}
+            for entry in validation_errors(exc.errors())
+        ]
+    errors = simulation_errors(well, ("body", f"line {line}"))
+    if not errors:
+        wells.append(well)
+    return errors
 
 
 # ---- dynamometer cards ------------------------------------------------------------------------
@@ -217,7 +336,10 @@ def _cell_number(text: str, delimiter: str) -> float:
         text = text.replace(",", "") if "." in text or len(text.split(",")[-1]) == 3 else (
             text.replace(",", ".")
         )  # fmt: skip
-    return float(text)
+    number = float(text)
+    if not math.isfinite(number):
+        raise ValueError(f"{text!r} is not a finite number")
+    return number
 
 
 def parse_card_table(text: str) -> dict:
@@ -234,11 +356,20 @@ def parse_card_table(text: str) -> dict:
         ``position`` [m] and ``load`` [N] lists, ``points``, the units read, and the card's
         ``stroke`` [m], ``min_load`` and ``max_load`` [N].
     """
-    lines = [line for line in text.replace("\r\n", "\n").split("\n") if line.strip()]
+    lines = [line for line in re.split(r"\r\n|\r|\n", text) if line.strip()]  # CR alone too
     if len(lines) < 2:
         raise CsvImportError([{"loc": ["body"], "msg": "a header and the card's points are "
                                "needed", "type": "value_error"}])  # fmt: skip
     delimiter = _delimiter(lines[0])
+    try:
+        return _card_points(lines, delimiter)
+    except csv.Error as exc:  # e.g. a quote left open
+        raise CsvImportError([{"loc": ["body"], "msg": f"not a valid table: {exc}",
+                               "type": "csv_syntax"}]) from None  # fmt: skip
+
+
+def _card_points(lines: list[str], delimiter: str) -> dict:
+    """The points of the non-empty ``lines`` (header first) of :func:`parse_card_table`."""
     headers = next(csv.reader([lines[0]], delimiter=delimiter))
     try:
         px, position_unit = _column(headers, _POSITION_NAMES, "position", "length")

@@ -200,3 +200,21 @@ def is_migrated(engine: Engine) -> bool:
     head = ScriptDirectory.from_config(alembic_config(str(engine.url))).get_current_head()
     with engine.connect() as connection:
         return MigrationContext.configure(connection).get_current_revision() == head
+
+
+# ---- JSON columns in queries --------------------------------------------------------------------
+def json_array_contains(column, value: str, dialect_name: str):
+    """SQL: the JSON array in ``column`` has an element equal to ``value``, compared as text.
+
+    SQLite's ``json_each`` and PostgreSQL's ``json_array_elements_text`` unescape the stored
+    JSON, so any Unicode string (quotes, backslashes, non-ASCII letters) matches exactly.
+    """
+    from sqlalchemy import exists, func
+
+    if dialect_name == "sqlite":
+        elements = func.json_each(column).table_valued("value")
+    elif dialect_name == "postgresql":
+        elements = func.json_array_elements_text(column).table_valued("value")
+    else:
+        raise NotImplementedError(f"JSON array matching on {dialect_name}")
+    return exists().select_from(elements).where(elements.c.value == value)

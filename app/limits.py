@@ -23,20 +23,31 @@ class BodySizeLimit:
         declared = dict(scope.get("headers") or {}).get(b"content-length")
         if declared is not None and declared.isdigit() and int(declared) > self.max_bytes:
             return await self._reject(scope, send)
-        received = 0
+        received, too_large, answered = 0, False, False
 
         async def limited_receive():
-            nonlocal received
+            nonlocal received, too_large
             message = await receive()
             received += len(message.get("body", b""))
             if received > self.max_bytes:
+                too_large = True
                 raise _TooLarge
             return message
 
+        async def checked_send(message):
+            # FastAPI turns any error while it reads a JSON body into a 400: answer 413 instead.
+            nonlocal answered
+            if not too_large:
+                return await send(message)
+            if not answered:
+                answered = True
+                await self._reject(scope, send)
+
         try:
-            await self.app(scope, limited_receive, send)
+            await self.app(scope, limited_receive, checked_send)
         except _TooLarge:
-            await self._reject(scope, send)
+            if not answered:
+                await self._reject(scope, send)
 
     async def _reject(self, scope, send) -> None:
         body = json.dumps(

@@ -15,14 +15,18 @@ from fastapi.middleware.cors import CORSMiddleware
 from fastapi.responses import FileResponse, Response
 from fastapi.staticfiles import StaticFiles
 
-from app import problems, security
+from app import problems, security, serving
 from app.api.main import api_router
+from app.api.progress_streams import ProgressHub
 from app.api.routes import health
+from app.api.routes.jobs import read_statuses
 from app.config import Settings
 from app.db import make_engine
 from app.jobs.coordinator import Coordinator
 from app.jobs.tasks import Task
+from app.keys import Keys
 from app.limits import BodySizeLimit
+from app.offload import ProcessOffload
 
 API_PREFIX = "/api/v1"
 STATIC_DIR = Path(__file__).resolve().parents[1] / "static"
@@ -58,6 +62,8 @@ def create_app(
         try:
             yield
         finally:
+            await app.state.progress_hub.stop()
+            app.state.offload.shutdown()
             if coordinator is not None:
                 coordinator.stop()
             engine.dispose()
@@ -74,7 +80,16 @@ def create_app(
     app.state.settings = settings
     app.state.engine = engine
     app.state.coordinator = Coordinator(engine, settings, tasks=tasks) if embed else None
-    # Outermost last: headers on every answer, CORS preflights before the token check, the
+    app.state.keys = Keys(engine, settings.secret_key and settings.secret_key.get_secret_value())
+    app.state.auth_throttle = security.FailureThrottle(settings.max_auth_failures)
+    app.state.offload = ProcessOffload()
+    app.state.progress_hub = ProgressHub(
+        lambda job_ids: read_statuses(engine, job_ids),
+        max_total=settings.max_event_streams,
+        max_per_client=settings.max_event_streams_per_client,
+    )
+    # Outermost last: a 500 that keeps the connection around everything, headers on every
+    # answer, foreign Host names refused first, CORS preflights before the token check, the
     # token check before any body is read.
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_request_body)
     app.add_middleware(security.AccessControl, settings=settings)
@@ -83,9 +98,15 @@ def create_app(
             CORSMiddleware,
             allow_origins=settings.cors_origins,
             allow_methods=["GET", "POST", "PUT", "PATCH", "DELETE"],
-            allow_headers=["Authorization", "Content-Type", "Idempotency-Key", "X-CSRF-Token"],
-        )
+            allow_headers=[
+                "Authorization", "Content-Type", "Idempotency-Key", "X-CSRF-Token", "If-Match",
+            ],
+            expose_headers=["ETag", "Location", "Retry-After"],
+        )  # fmt: skip
+    app.add_middleware(security.HostAllowList, settings=settings)
     app.add_middleware(security.SecurityHeaders)
+    app.add_middleware(problems.CatchUnexpected)
+    serving.scrub_access_log(settings)
     problems.install(app)
     app.include_router(health.router)
     app.include_router(security.router)

@@ -136,3 +136,26 @@ class IdempotencyRecord(SQLModel, table=True):
     body: dict = Field(sa_column=Column(JSON, nullable=False))
     location: str | None = Field(default=None, max_length=500)
     created_at: datetime = Field(default_factory=utcnow)
+
+
+class AuthSession(SQLModel, table=True):
+    """A dashboard login: the cookie is random; only its SHA-256 is stored, so a copy of the
+    database signs nobody in. Deleted on logout; worthless after ``expires_at``."""
+
+    __tablename__ = "auth_sessions"
+
+    id_hash: str = Field(primary_key=True, max_length=64)
+    # SHA-256 of the API token it was opened with: a new BDS_API_TOKEN ends every session.
+    token_hash: str = Field(max_length=64)
+    created_at: datetime = Field(default_factory=utcnow)
+    expires_at: datetime = Field(index=True)
+
+
+class ServerSecret(SQLModel, table=True):
+    """Random keys the service creates once and every API host on the database shares."""
+
+    __tablename__ = "server_secrets"
+
+    name: str = Field(primary_key=True, max_length=40)
+    value: str = Field(max_length=200)
+    created_at: datetime = Field(default_factory=utcnow)

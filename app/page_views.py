@@ -6,8 +6,6 @@ stay thin. Everything is SI here; the templates and ``static/js`` format it for 
 
 from __future__ import annotations
 
-import csv
-import io
 from dataclasses import dataclass, field, replace
 from datetime import date
 from functools import cache
@@ -17,6 +15,7 @@ from sqlmodel import Session, col, select
 from app import display
 from app.display import show
 from app.field_text import CHOICE_LABELS, FIELD_TEXT, UNIT_OVERRIDES
+from app.csv_safe import csv_text
 from app.models import Job, Result, Well
 from app.recommendation import STATUS_ORDER, VISIT_STATUSES, fleet_figures
 from app.schemas import WellConfig
@@ -182,18 +181,15 @@ def _csv_value(row: FleetRow, attribute: str, kind: str | None, system: str):
 
 
 def fleet_csv(rows: list[FleetRow], system: str = "si") -> str:
-    """The shown fleet rows as CSV in ``system``'s units, at display precision."""
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
+    """The shown fleet rows as CSV in ``system``'s units, at display precision (formula-safe
+    cells, app.csv_safe)."""
     header = []
     for name, _, kind in FLEET_CSV:
         unit = display.unit_of(kind, system) if kind not in (None, "money", "percent") else ""
         unit = unit if kind != "energy_year" else ""
         header.append(f"{name} [{unit}]" if unit else name)
-    writer.writerow(header)
-    for row in rows:
-        writer.writerow([_csv_value(row, a, k, system) for _, a, k in FLEET_CSV])
-    return out.getvalue()
+    rows_out = ([_csv_value(row, a, k, system) for _, a, k in FLEET_CSV] for row in rows)
+    return csv_text(header, rows_out)
 
 
 # ---- editor fields ----------------------------------------------------------------------------

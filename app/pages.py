@@ -18,7 +18,7 @@ from app import chart_units, charts, display, page_views, paper_views
 from app.api.deps import SessionDep
 from app.models import Job, Result, Well, WellSnapshot
 from app.recommendation import STATUS_LABELS, recommendation_view
-from app.schemas import WellConfig, example_wells
+from app.schemas import WellConfig, example_wells, parse_row_id
 from bds_model import presets
 from bds_model.well import well_summary
 
@@ -114,10 +114,11 @@ def new_well_page(request: Request, start: str = "") -> HTMLResponse:
 
 
 @router.get("/wells/{well_id}", response_class=HTMLResponse)
-def well_page(request: Request, well_id: int, session: SessionDep) -> HTMLResponse:
-    well = session.get(Well, well_id)
+def well_page(request: Request, well_id: str, session: SessionDep) -> HTMLResponse:
+    well = _stored_well(session, well_id)
     if well is None:
-        return _not_found(request, f"well {well_id} does not exist")
+        return _not_found(request, f"well {well_id[:40]} does not exist")
+    well_id = well.id
     history = _history(session, well_id)
     latest = next(
         (j.id for j, _ in history if j.status == "succeeded" and j.kind in REPORT_KINDS), None
@@ -133,6 +134,12 @@ def well_page(request: Request, well_id: int, session: SessionDep) -> HTMLRespon
         history=history,
         latest_job_id=latest,
     )
+
+
+def _stored_well(session: Session, text: str) -> Well | None:
+    """The well a page's id names; None for an id that is not ASCII digits within MAX_ROW_ID."""
+    row_id = parse_row_id(text)
+    return session.get(Well, row_id) if row_id is not None else None
 
 
 def _editor_context(config: dict) -> dict:
@@ -180,10 +187,10 @@ def _card_context(request: Request, well: Well, result: Result, snapshot) -> dic
 
 @router.get("/wells/{well_id}/card", response_class=HTMLResponse)
 def well_card(
-    request: Request, well_id: int, session: SessionDep, job: str | None = None
+    request: Request, well_id: str, session: SessionDep, job: str | None = None
 ) -> HTMLResponse:
     """The recommendation card and grouped warnings of a report, in the chosen units."""
-    well = session.get(Well, well_id)
+    well = _stored_well(session, well_id)
     result, snapshot = _report(session, well, job) if well else (None, None)
     if result is None:
         return HTMLResponse("<p class='muted'>No report for this well yet.</p>", status_code=404)
@@ -192,15 +199,15 @@ def well_card(
 
 @router.get("/wells/{well_id}/work-order", response_class=HTMLResponse)
 def work_order(
-    request: Request, well_id: int, session: SessionDep, job: str | None = None
+    request: Request, well_id: str, session: SessionDep, job: str | None = None
 ) -> HTMLResponse:
     """The one-page crew work order of a well's latest (or a given) report."""
-    well = session.get(Well, well_id)
+    well = _stored_well(session, well_id)
     if well is None:
-        return _not_found(request, f"well {well_id} does not exist")
+        return _not_found(request, f"well {well_id[:40]} does not exist")
     result, snapshot = _report(session, well, job)
     if result is None:
-        return _not_found(request, f"well {well_id} has no report yet: run one on its page")
+        return _not_found(request, f"well {well.id} has no report yet: run one on its page")
     context = _card_context(request, well, result, snapshot)
     return _page(
         request,
@@ -228,7 +235,7 @@ def _compared_jobs(
     problems = []
     job_ids = _ids(jobs)
     for text in _ids(wells):
-        well = session.get(Well, int(text)) if text.isdigit() else None
+        well = _stored_well(session, text)
         if well is None or not well.latest_job_id:
             problems.append(f"well {text} has no finished analysis")
         else:
@@ -268,7 +275,7 @@ def compare_page(
         differing=differing,
         problems=problems,
         candidates=candidates,
-        picked={int(w) for w in _ids(list(wells)) if w.isdigit()},
+        picked={i for i in map(parse_row_id, _ids(list(wells))) if i is not None},
     )
 
 
@@ -290,7 +297,8 @@ def fleet_savings(
     wells: Annotated[str, Query(description="comma-separated well ids, in chart order")] = "",
 ) -> JSONResponse:
     rows = {row.id: row for row in page_views.fleet_rows(session)}
-    shown = [rows[int(w)] for w in wells.split(",") if w.isdigit() and int(w) in rows]
+    ids = [parse_row_id(w) for w in wells.split(",")]
+    shown = [rows[i] for i in ids if i in rows]
     saving = [r for r in shown if r.yearly_saving is not None]
     currency = saving[0].currency if saving else ""
     names, values = [r.name for r in saving], [r.yearly_saving for r in saving]

@@ -10,6 +10,7 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.requests import ClientDisconnect
 
 from bds_model.scenario import PARAMETER_BOUNDS
 
@@ -119,6 +120,37 @@ async def _on_unexpected(request: Request, exc: Exception) -> JSONResponse:
     log.exception("unhandled error on %s %s", request.method, request.url.path)
     headers = {"Content-Security-Policy": CONTENT_SECURITY_POLICY, **dict(SECURITY_HEADERS)}
     return problem_response(request, 500, "internal error; see the server log", headers=headers)
+
+
+class CatchUnexpected:
+    """Answer an unexpected exception with the 500 problem, and keep the connection.
+
+    Starlette's outermost handler answers too but then re-raises, and the server closes the
+    keep-alive connection, resetting the client's next request on it. Outermost middleware.
+    """
+
+    def __init__(self, app):
+        self.app = app
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] != "http":
+            return await self.app(scope, receive, send)
+        started = False
+
+        async def tracking_send(message):
+            nonlocal started
+            started = started or message["type"] == "http.response.start"
+            await send(message)
+
+        try:
+            await self.app(scope, receive, tracking_send)
+        except ClientDisconnect:  # nobody left to answer
+            return
+        except Exception as exc:
+            if started:  # too late for a status: the server drops the connection
+                raise
+            response = await _on_unexpected(Request(scope), exc)
+            await response(scope, receive, send)
 
 
 def install(app: FastAPI) -> None:

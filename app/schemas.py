@@ -8,6 +8,7 @@ included); this module is the one place that imports it, so the rest of the serv
 from __future__ import annotations
 
 import functools
+import re
 from datetime import datetime
 from typing import Annotated, Any, Literal
 
@@ -30,6 +31,16 @@ SortKey = Literal["id", "name", "loss", "-loss", "saving", "-saving"]
 # exist in every store, and the driver or the server would fail on them (a 500, not a 404).
 MAX_ROW_ID = 2**31 - 1
 RowId = Annotated[int, Field(ge=1, le=MAX_ROW_ID)]
+_ROW_ID_TEXT = re.compile(r"[0-9]{1,19}")
+
+
+def parse_row_id(text: str) -> int | None:
+    """A row id written in ASCII digits (not "²" or "٣", which ``str.isdigit`` accepts), at most
+    MAX_ROW_ID; None otherwise."""
+    if not _ROW_ID_TEXT.fullmatch(text.strip()):
+        return None
+    value = int(text)
+    return value if 1 <= value <= MAX_ROW_ID else None
 
 
 @functools.lru_cache(maxsize=1024)
@@ -61,7 +72,9 @@ READ_ONLY_WELL_FIELDS = frozenset(
 
 
 class WellCreate(WellConfig):
-    """A well: its whole configuration; it must also convert to a valid simulation input.
+    """A well: its whole configuration. Routes also check that it converts to a valid
+    simulation input (:func:`simulation_errors`); that check fits the card (tens of ms), so it
+    runs in the route's worker thread rather than in request parsing on the event loop.
 
     The body ``GET /wells/{id}`` returns is accepted as it is: its ``config`` is the
     configuration, ``name``/``field``/``tags`` beside it win, read-only fields are ignored.
@@ -75,10 +88,14 @@ class WellCreate(WellConfig):
         outer = {k: v for k, v in data.items() if k not in READ_ONLY_WELL_FIELDS | {"config"}}
         return {**data["config"], **outer}
 
-    @model_validator(mode="after")
-    def _simulatable(self) -> WellCreate:
-        check_well_config(self)
-        return self
+
+def simulation_errors(config: WellConfig, loc: tuple = ("body",)) -> list[dict]:
+    """Why ``config`` cannot be simulated, as ``errors`` entries at ``loc`` (empty: it can)."""
+    try:
+        check_well_config(config)
+    except ValueError as exc:
+        return [{"loc": list(loc), "msg": f"Value error, {exc}", "type": "value_error"}]
+    return []
 
 
 class WellPublic(BaseModel):
@@ -253,9 +270,14 @@ class BatchCreate(BaseModel):
     """Evaluate stored wells (``well_ids``) or inline ``wells``; one child job per well."""
 
     model_config = ConfigDict(extra="forbid")
-    well_ids: list[RowId] | None = Field(None, min_length=1)
+    well_ids: list[RowId] | None = Field(None, min_length=1, description="Distinct well ids")
     wells: list[WellCreate] | None = Field(None, min_length=1)
-    analyses: list[AnalysisKind] = Field(default_factory=lambda: ["full_report"], min_length=1)
+    analyses: list[AnalysisKind] = Field(
+        default_factory=lambda: ["full_report"],
+        min_length=1,
+        max_length=len(ANALYSIS_KINDS),
+        description="Distinct analysis kinds",
+    )
     options: dict[str, dict[str, Any]] = Field(
         default_factory=dict, description="Options per analysis kind"
     )

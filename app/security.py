@@ -1,11 +1,18 @@
-"""Access control and browser hardening: bearer token, session cookie, CSRF, security headers.
+"""Access control and browser hardening: host allow-list, bearer token, login sessions, CSRF,
+failure throttling, security headers.
 
 Policy (every request, pages and API alike; see docs/operations.md):
 
+- The ``Host`` header must name this service (the bound address, a loopback name or one of
+  ``BDS_ALLOWED_HOSTS``): a DNS-rebinding page on another name gets 400.
 - With ``BDS_API_TOKEN`` set, a request needs ``Authorization: Bearer <token>`` or the session
-  cookie the login page sets (an HMAC of the token, so the token itself never leaves the
-  server). ``BDS_PUBLIC_READ=true`` lets GET/HEAD through without either. Health probes,
-  static files and the login page are always open.
+  cookie the login page sets (random per login, stored server-side as a hash, rotated on every
+  login, deleted on logout, dead after ``BDS_SESSION_SECONDS``). ``BDS_PUBLIC_READ=true`` lets
+  GET/HEAD through without either. Health probes, static files and the login page are always
+  open.
+- A client with more than ``BDS_MAX_AUTH_FAILURES`` failed logins or bearer tokens a minute
+  gets 429 with ``Retry-After`` for every credential it sends, right or wrong, until its
+  allowance refills.
 - Mutating requests (POST, PUT, PATCH, DELETE) from another origin are refused (``Origin``
   must name this host), and those that carry cookies but no bearer token must repeat the
   ``bds_csrf`` cookie in an ``X-CSRF-Token`` header (double submit; ``static/js/csrf.js``
@@ -18,25 +25,32 @@ Tokens are compared in constant time and never logged or echoed.
 from __future__ import annotations
 
 import hashlib
-import hmac
 import html
 import ipaddress
+import math
 import secrets
+import threading
+import time
+from datetime import timedelta
 from typing import Annotated
 from urllib.parse import quote, urlsplit
 
 from fastapi import APIRouter, Form, Request
+from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import HTMLResponse, RedirectResponse, Response
+from sqlalchemy import delete
+from sqlalchemy.engine import Engine
+from sqlmodel import Session
 from starlette.datastructures import MutableHeaders
 
 from app.config import Settings
+from app.models import AuthSession, utcnow
 from app.problems import problem_response
 
 SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
 CSRF_COOKIE = "bds_csrf"
 CSRF_HEADER = "x-csrf-token"
 SESSION_COOKIE = "bds_session"
-SESSION_MAX_AGE = 12 * 3600  # [s]
 LOGIN_PATH = "/auth/login"
 # Open without a token: probes, the login page, and the public JS/CSS (no data in them).
 OPEN_PREFIXES = ("/healthz", "/readyz", "/auth/", "/static/", "/favicon")
@@ -95,11 +109,6 @@ def tokens_match(given: str, expected: str) -> bool:
     return secrets.compare_digest(given.encode(), expected.encode())
 
 
-def session_value(token: str) -> str:
-    """The session cookie of ``token``: an HMAC, so the cookie never holds the token."""
-    return hmac.new(token.encode(), b"bds-session-v1", hashlib.sha256).hexdigest()
-
-
 def bearer_of(request: Request) -> str | None:
     """The credentials of an ``Authorization: Bearer`` header, if any."""
     scheme, _, given = request.headers.get("authorization", "").partition(" ")
@@ -114,7 +123,128 @@ def same_origin(request: Request) -> bool:
     return urlsplit(origin).netloc.lower() == request.headers.get("host", "").lower()
 
 
+WILDCARD_BINDS = frozenset({"", "0.0.0.0", "::", "[::]"})
+LOOPBACK_NAMES = frozenset({"localhost", "127.0.0.1", "::1"})
+
+
+def allowed_hosts(settings: Settings) -> frozenset[str] | None:
+    """Host names this service answers to; None: any (``*``, or bound to every interface,
+    where a token is mandatory and the machine's names are unknown)."""
+    extra = {_host_name(h) for h in settings.allowed_hosts}
+    if "*" in extra or (settings.host.strip() in WILDCARD_BINDS and not extra):
+        return None
+    return frozenset({_host_name(settings.host), *LOOPBACK_NAMES, *extra})
+
+
+def _host_name(host: str) -> str:
+    """``Host`` header value without the port, lower case: ``[::1]:8000`` -> ``::1``."""
+    host = host.strip().lower()
+    if host.startswith("["):
+        return host[1:].partition("]")[0]
+    if host.count(":") == 1:
+        host = host.partition(":")[0]
+    return host.rstrip(".")
+
+
+# ---- sessions (server-side) ------------------------------------------------------------------
+def _digest(value: str) -> str:
+    return hashlib.sha256(value.encode()).hexdigest()
+
+
+def open_session(engine: Engine, api_token: str, lifetime: float, replacing: str | None) -> str:
+    """A new random session (the cookie value); the one it replaces and expired ones end."""
+    value, now = secrets.token_urlsafe(32), utcnow()
+    with Session(engine) as session:
+        session.exec(delete(AuthSession).where(AuthSession.expires_at < now))
+        if replacing:
+            session.exec(delete(AuthSession).where(AuthSession.id_hash == _digest(replacing)))
+        session.add(
+            AuthSession(
+                id_hash=_digest(value),
+                token_hash=_digest(api_token),
+                created_at=now,
+                expires_at=now + timedelta(seconds=lifetime),
+            )
+        )
+        session.commit()
+    return value
+
+
+def session_is_valid(engine: Engine, value: str, api_token: str) -> bool:
+    """``value`` is a session opened with the current token and not expired or closed."""
+    with Session(engine) as session:
+        row = session.get(AuthSession, _digest(value))
+    return (
+        row is not None
+        and row.expires_at > utcnow()
+        and tokens_match(row.token_hash, _digest(api_token))
+    )
+
+
+def close_session(engine: Engine, value: str) -> None:
+    with Session(engine) as session:
+        session.exec(delete(AuthSession).where(AuthSession.id_hash == _digest(value)))
+        session.commit()
+
+
+# ---- throttling ------------------------------------------------------------------------------
+class FailureThrottle:
+    """``per_minute`` failed credentials per client and minute: a token bucket per client
+    address that refills continuously; memory is bounded to ``max_clients`` addresses."""
+
+    def __init__(self, per_minute: int, max_clients: int = 10_000):
+        self.capacity, self.rate = float(per_minute), per_minute / 60.0  # [1], [1/s]
+        self.max_clients = max_clients
+        self._buckets: dict[str, tuple[float, float]] = {}  # client -> (allowance, at)
+        self._lock = threading.Lock()
+
+    def retry_after(self, client: str) -> int | None:
+        """Seconds until ``client`` may present a credential again; None: it may now."""
+        with self._lock:
+            allowance = self._allowance(client, time.monotonic())
+        return None if allowance >= 1.0 else max(1, math.ceil((1.0 - allowance) / self.rate))
+
+    def failed(self, client: str) -> None:
+        with self._lock:
+            now = time.monotonic()
+            allowance = self._allowance(client, now) - 1.0
+            self._buckets.pop(client, None)  # re-insert last: the dict stays oldest first
+            self._buckets[client] = (allowance, now)
+            if len(self._buckets) > self.max_clients:
+                self._buckets.pop(next(iter(self._buckets)))
+
+    def _allowance(self, client: str, now: float) -> float:
+        allowance, at = self._buckets.get(client, (self.capacity, now))
+        return min(self.capacity, allowance + (now - at) * self.rate)
+
+
+def client_address(request: Request) -> str:
+    return request.client.host if request.client else "unknown"
+
+
+def _throttled(request: Request, retry_after: int) -> Response:
+    detail = f"too many failed sign-ins or tokens from this client; retry in {retry_after} s"
+    return problem_response(request, 429, detail, headers={"Retry-After": str(retry_after)})
+
+
 # ---- middleware ------------------------------------------------------------------------------
+class HostAllowList:
+    """400 for a ``Host`` this service does not answer to (DNS rebinding); see allowed_hosts."""
+
+    def __init__(self, app, settings: Settings):
+        self.app, self.allowed = app, allowed_hosts(settings)
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] != "http" or self.allowed is None:
+            return await self.app(scope, receive, send)
+        request = Request(scope)
+        host = request.headers.get("host", "")
+        if host and _host_name(host) not in self.allowed:
+            detail = f"Host {host[:100]!r} is not one this service answers to (BDS_ALLOWED_HOSTS)"
+            return await problem_response(request, 400, detail)(scope, receive, send)
+        await self.app(scope, receive, send)
+
+
 class SecurityHeaders:
     """Add the CSP and the other security headers to every HTTP response."""
 
@@ -151,14 +281,14 @@ class AccessControl:
         if scope["type"] != "http":
             return await self.app(scope, receive, send)
         request = Request(scope)
-        refusal = self.refusal(request)
+        refusal = await self.refusal(request)
         if refusal is not None:
             return await refusal(scope, receive, send)
         if request.method in SAFE_METHODS and CSRF_COOKIE not in request.cookies:
             send = _setting_csrf_cookie(send, request.url.scheme == "https")
         await self.app(scope, receive, send)
 
-    def refusal(self, request: Request) -> Response | None:
+    async def refusal(self, request: Request) -> Response | None:
         """The error response for ``request``, or None to let it through."""
         path = request.url.path
         mutating = request.method not in SAFE_METHODS
@@ -169,10 +299,8 @@ class AccessControl:
         bearer = bearer_of(request)
         token = self.settings.api_token
         if token is not None and bearer is not None:
-            if tokens_match(bearer, token.get_secret_value()):
-                return None  # a bearer request carries no ambient credentials: no CSRF
-            return _unauthorised(request, "the bearer token is not valid")
-        if token is not None and not self._has_session(request):
+            return self._bearer_refusal(request, bearer, token.get_secret_value())
+        if token is not None and not await self._has_session(request):
             if not (self.settings.public_read and not mutating):
                 return _unauthorised(request, "this service needs a token (BDS_API_TOKEN)")
         if mutating and request.cookies and not _csrf_ok(request):
@@ -180,10 +308,24 @@ class AccessControl:
             return problem_response(request, 403, f"CSRF check failed: {detail}")
         return None
 
-    def _has_session(self, request: Request) -> bool:
+    def _bearer_refusal(self, request: Request, bearer: str, token: str) -> Response | None:
+        throttle: FailureThrottle = request.app.state.auth_throttle
+        client = client_address(request)
+        wait = throttle.retry_after(client)
+        if wait is not None:
+            return _throttled(request, wait)
+        if tokens_match(bearer, token):
+            return None  # a bearer request carries no ambient credentials: no CSRF
+        throttle.failed(client)
+        return _unauthorised(request, "the bearer token is not valid")
+
+    async def _has_session(self, request: Request) -> bool:
         cookie = request.cookies.get(SESSION_COOKIE)
-        expected = session_value(self.settings.api_token.get_secret_value())
-        return cookie is not None and tokens_match(cookie, expected)
+        if not cookie or len(cookie) > 200:
+            return False
+        token = self.settings.api_token.get_secret_value()
+        # A database read: in a worker thread, never on the event loop.
+        return await run_in_threadpool(session_is_valid, request.app.state.engine, cookie, token)
 
 
 def _csrf_ok(request: Request) -> bool:
@@ -250,16 +392,31 @@ def login(
     token: Annotated[str, Form(max_length=1000)],
     next: Annotated[str, Form(max_length=2000)] = "/",  # noqa: A002
 ) -> Response:
-    expected = request.app.state.settings.api_token
+    settings: Settings = request.app.state.settings
+    expected = settings.api_token
     if expected is None:
         return RedirectResponse(_safe_next(next), status_code=303)
+    throttle: FailureThrottle = request.app.state.auth_throttle
+    client = client_address(request)
+    wait = throttle.retry_after(client)
+    if wait is not None:
+        page = _login_page(next, f"Too many failed sign-ins; try again in {wait} s.", 429)
+        page.headers["Retry-After"] = str(wait)
+        return page
     if not tokens_match(token, expected.get_secret_value()):
+        throttle.failed(client)
         return _login_page(next, "That token is not valid.", status_code=401)
+    value = open_session(
+        request.app.state.engine,
+        expected.get_secret_value(),
+        settings.session_seconds,
+        replacing=request.cookies.get(SESSION_COOKIE),
+    )
     response = RedirectResponse(_safe_next(next), status_code=303)
     response.set_cookie(
         SESSION_COOKIE,
-        session_value(expected.get_secret_value()),
-        max_age=SESSION_MAX_AGE,
+        value,
+        max_age=int(settings.session_seconds),
         httponly=True,
         samesite="strict",
         secure=request.url.scheme == "https",
@@ -268,7 +425,10 @@ def login(
 
 
 @router.post("/logout")
-def logout() -> Response:
+def logout(request: Request) -> Response:
+    cookie = request.cookies.get(SESSION_COOKIE)
+    if cookie:
+        close_session(request.app.state.engine, cookie)
     response = RedirectResponse(LOGIN_PATH, status_code=303)
     response.delete_cookie(SESSION_COOKIE)
     return response

@@ -16,10 +16,15 @@ def check_range(
     unit: str = "",
 ) -> float:
     """Return ``float(value)`` or raise ``ValueError`` naming the field and the allowed range."""
+    if isinstance(value, bool):
+        raise ValueError(f"{name} must be a number, got {value!r}")
     try:
         value = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
+        raise ValueError(f"{name} must be a number, got {_short(value)}") from None
+    except OverflowError:  # an int beyond float range, e.g. 2**1024
+        raise ValueError(f"{name} must be a finite number, got an integer of "
+                         f"{len(str(abs(value)))} digits") from None  # fmt: skip
     unit_text = f" {unit}" if unit else ""
     if not math.isfinite(value):
         raise ValueError(f"{name} must be a finite number, got {value}{unit_text}")
@@ -35,6 +40,11 @@ def check_range(
             f"{unit_text}"
         )
     return value
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def check_positive(name: str, value: float, unit: str = "", high: float | None = None) -> float:

@@ -93,9 +93,10 @@ def _converter(
         if isinstance(value, dict):
             if set(value) - {"value", "unit"} or "value" not in value:
                 raise ValueError(f"{name}: give a number [{base}] or {{'value': x, 'unit': u}}")
-            unit = value.get("unit") or base
-            given = f" (given as {value['value']} {unit})"
-            value = to_si(float(value["value"]), unit, quantity)
+            unit = _unit_text(name, value.get("unit"), base)
+            number = check_range(f"{name}.value", value["value"])
+            given = f" (given as {number:g} {unit})"
+            value = to_si(number, unit, quantity)
         if value is None or isinstance(value, bool):
             return value
         try:
@@ -432,10 +433,21 @@ def _force_list(value):
 
 def _unit_list(value, quantity: str):
     if isinstance(value, dict):
-        if set(value) != {"value", "unit"}:
-            raise ValueError(f"give a list [{BASE_UNITS[quantity]}] or {{'value': [...], 'unit'}}")
-        return to_si([float(v) for v in value["value"]], value["unit"], quantity)
+        base = BASE_UNITS[quantity]
+        if set(value) != {"value", "unit"} or not isinstance(value["value"], list):
+            raise ValueError(f"give a list [{base}] or {{'value': [...], 'unit'}}")
+        numbers = [check_range(f"value[{i}]", v) for i, v in enumerate(value["value"])]
+        return to_si(numbers, _unit_text("unit", value["unit"], base), quantity)
     return value
+
+
+def _unit_text(name: str, unit, base: str) -> str:
+    """A unit symbol given with a value (``None`` or empty: the base unit)."""
+    if unit is None or unit == "":
+        return base
+    if not isinstance(unit, str) or len(unit) > 40:
+        raise ValueError(f"{name}: the unit must be a short text such as {base!r}")
+    return unit
 
 
 class CardPointsLoad(_Section):

@@ -31,6 +31,16 @@ def get_settings(request: Request) -> Settings:
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 
 
+def get_page_key(request: Request) -> bytes:
+    """The key that signs page tokens (see app.api.paging)."""
+    from app.api.paging import PAGE_TOKEN_PURPOSE
+
+    return request.app.state.keys.key(PAGE_TOKEN_PURPOSE)
+
+
+PageKey = Annotated[bytes, Depends(get_page_key)]
+
+
 # Documents "Authorization: Bearer" in OpenAPI; app.security.AccessControl enforces it.
 bearer_scheme = HTTPBearer(auto_error=False, description="BDS_API_TOKEN, when the service has one")
 

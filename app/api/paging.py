@@ -1,13 +1,16 @@
 """Keyset pagination with opaque page tokens, stable under inserts.
 
-A token records the sort and the last row's (sort value, tie-break key); the next page starts
-strictly after it, so rows inserted meanwhile never shift or repeat a page.
+A token records the sort, the filters and the last row's (sort value, tie-break key); the next
+page starts strictly after it, so rows inserted meanwhile never shift or repeat a page. Tokens
+are signed (HMAC-SHA256 with a server key): a forged or edited one is refused with 400 before
+any of its values reaches a query.
 """
 
 from __future__ import annotations
 
 import base64
-import binascii
+import hashlib
+import hmac
 import json
 from dataclasses import dataclass
 
@@ -52,24 +55,53 @@ class Order:
         return [value, tie_value]
 
 
-def encode_token(order: Order, filters: dict, key: list) -> str:
-    raw = json.dumps({"s": order.name, "f": filters, "k": key}, separators=(",", ":"))
-    return base64.urlsafe_b64encode(raw.encode()).decode().rstrip("=")
+PAGE_TOKEN_PURPOSE = "page-tokens"
 
 
-def decode_token(token: str, order: Order, filters: dict) -> list:
-    """The last row's key from ``token``; 400 when it is malformed or from another query."""
+def _b64(data: bytes) -> str:
+    return base64.urlsafe_b64encode(data).decode().rstrip("=")
+
+
+def _unb64(text: str) -> bytes:
+    return base64.urlsafe_b64decode(text.encode("ascii") + b"=" * (-len(text) % 4))
+
+
+def _mac(key: bytes, payload: str) -> bytes:
+    return hmac.new(key, payload.encode("ascii"), hashlib.sha256).digest()
+
+
+def encode_token(order: Order, filters: dict, row_key: list, key: bytes) -> str:
+    raw = json.dumps({"s": order.name, "f": filters, "k": row_key}, separators=(",", ":"))
+    payload = _b64(raw.encode())
+    return f"{payload}.{_b64(_mac(key, payload))}"
+
+
+def decode_token(token: str, order: Order, filters: dict, key: bytes) -> list:
+    """The last row's key from ``token``; 400 when it is forged, malformed or from another
+    query."""
+    data = _verified(token, key)
+    row_key = data.get("k") if isinstance(data, dict) else None
+    same_query = isinstance(data, dict) and data.get("s") == order.name and data.get("f") == filters
+    if not same_query or not isinstance(row_key, list) or len(row_key) != 2:
+        raise _invalid("repeat it with the same sort and filters")
+    return row_key
+
+
+def _verified(token: str, key: bytes):
+    payload, _, mac = token.partition(".")
     try:
-        padded = token + "=" * (-len(token) % 4)
-        data = json.loads(base64.urlsafe_b64decode(padded.encode()))
-        key = data["k"]
-        same_query = data["s"] == order.name and data["f"] == filters
-    except (ValueError, KeyError, TypeError, binascii.Error):
-        same_query, key = False, None
-    if not same_query or not isinstance(key, list) or len(key) != 2:
-        raise Problem(
-            400,
-            "page_token is not valid for this query; repeat it with the same sort and filters",
-            errors=[field_error(["query", "page_token"], "invalid page token")],
-        )
-    return key
+        authentic = hmac.compare_digest(_unb64(mac), _mac(key, payload))
+        data = json.loads(_unb64(payload)) if authentic else None
+    except (ValueError, UnicodeError):  # not base64/ASCII/JSON
+        authentic, data = False, None
+    if not authentic:
+        raise _invalid("it was not issued by this service")
+    return data
+
+
+def _invalid(reason: str) -> Problem:
+    return Problem(
+        400,
+        f"page_token is not valid for this query: {reason}",
+        errors=[field_error(["query", "page_token"], "invalid page token")],
+    )

@@ -17,7 +17,7 @@ import threading
 import time
 import uuid
 from collections.abc import Mapping
-from concurrent.futures import Future
+from concurrent.futures import BrokenExecutor, Future
 from dataclasses import dataclass
 
 from sqlalchemy import func, update
@@ -97,6 +97,13 @@ class Coordinator:
         if self.executor is not None:
             _terminate_workers(self.executor)
             self.executor.shutdown(wait=False)
+
+    def health(self) -> dict[str, str]:
+        """Readiness of each part jobs need: this loop (``worker``), the executor and the
+        progress channel; ``up`` or what is wrong."""
+        if self.executor is None:
+            return {"worker": "down", "executor": "down", "channel": "down"}
+        return {"worker": "up" if self.is_alive else "down", **self.executor.health()}
 
     @property
     def is_alive(self) -> bool:
@@ -197,7 +204,8 @@ class Coordinator:
 
     def _claim_and_submit(self, session: Session) -> None:
         free = self.settings.workers - len(self._in_flight)
-        for job_id in queue.claim(session, self.owner, self.settings.lease_seconds, free):
+        claimed = queue.claim(session, self.owner, self.settings.lease_seconds, free)
+        for i, job_id in enumerate(claimed):
             job = session.get(Job, job_id)
             task = self.tasks.get(job.kind)
             snapshot = session.get(WellSnapshot, job.snapshot_id) if job.snapshot_id else None
@@ -205,9 +213,16 @@ class Coordinator:
                 reason = f"no task for kind {job.kind!r}" if task is None else "no well snapshot"
                 self._finish(session, job_id, "failed", error=reason)
                 continue
-            future = self.executor.submit(
-                task, job_id, snapshot.config, job.options, self.executor.channel
-            )
+            try:
+                future = self.executor.submit(
+                    task, job_id, snapshot.config, job.options, self.executor.channel
+                )
+            except (BrokenExecutor, RuntimeError) as exc:  # broke since this step's check
+                log.warning("submitting job %s failed (%s); re-queued", job_id, _readable(exc))
+                for unsent in claimed[i:]:  # back to the queue, no attempt charged
+                    self._finish(session, unsent, "queued", attempts=Job.attempts - 1,
+                                 message="re-queued: the executor is restarting")  # fmt: skip
+                return
             self._in_flight[job_id] = _InFlight(job_id, future, time.monotonic())
 
     # ---- finishing ------------------------------------------------------------------------
@@ -222,7 +237,7 @@ class Coordinator:
                 continue
             del self._in_flight[entry.job_id]
             self.executor.channel.forget(entry.job_id)
-        if crashed:
+        if self.executor.needs_restart(crashed):
             log.warning("worker crashed; restarting the %s executor", self.executor.name)
             self.executor.restart()
 

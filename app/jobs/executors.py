@@ -5,7 +5,9 @@ coordinator drains it; cancellation is a flag in the channel the task's progress
 
 - ``inline``: a thread pool inside the coordinator's process (tests; no pickling).
 - ``process``: a ``ProcessPoolExecutor`` on a forkserver (spawn off Linux) context; the channel
-  lives in a ``multiprocessing`` Manager so it pickles to the workers.
+  is a directory of small files (:class:`FileChannel`): no helper process whose death would
+  fail every job, and no lock a killed worker could leave held. A pool broken by a killed
+  worker or forkserver is restarted by the coordinator (the forkserver restarts on demand).
 - ``dask``: ``distributed.Client(scheduler).get_executor()``; progress travels as structured
   events, cancellations as broadcasts to the workers (``DaskChannel``).
 """
@@ -13,11 +15,14 @@ coordinator drains it; cancellation is a flag in the channel the task's progress
 from __future__ import annotations
 
 import collections
+import json
 import math
 import multiprocessing
 import os
 import queue
+import shutil
 import sys
+import tempfile
 import time
 import uuid
 from collections.abc import Callable
@@ -36,7 +41,7 @@ class JobCancelled(Exception):
 # ---- channels ----------------------------------------------------------------------------------
 @dataclass
 class QueueChannel:
-    """Progress queue plus cancel-flag mapping: local objects or Manager proxies (both pickle)."""
+    """Progress queue plus cancel-flag mapping of threads in one process (inline executor)."""
 
     progress_queue: object
     cancel_flags: object
@@ -61,6 +66,97 @@ class QueueChannel:
                 items.append(self.progress_queue.get_nowait())
             except (queue.Empty, EOFError, OSError):
                 return items
+
+
+class FileChannel:
+    """Progress and cancel flags as files in one directory, shared by every worker process.
+
+    A report is written to a temporary file and renamed over ``<job>.progress`` (atomic: a
+    reader sees the old or the new report, never half of one); a cancel flag is the file
+    ``<job>.cancel``. The object pickles as its directory path.
+    """
+
+    def __init__(self, directory: str):
+        self.directory = directory
+        self._seen: dict[str, tuple[float, str]] = {}  # coordinator side: reports passed on
+
+    def __getstate__(self):
+        return {"directory": self.directory}
+
+    def __setstate__(self, state):
+        self.__init__(state["directory"])
+
+    def _path(self, job_id: str, suffix: str) -> str:
+        if not job_id.isalnum():  # job ids are hex; nothing may point outside the directory
+            raise ValueError(f"job id {job_id!r} is not alphanumeric")
+        return os.path.join(self.directory, f"{job_id}.{suffix}")
+
+    def report(self, job_id: str, fraction: float, message: str) -> None:
+        target = self._path(job_id, "progress")
+        partial = f"{target}.{os.getpid()}.tmp"
+        with open(partial, "w") as out:
+            json.dump([fraction, message], out)
+        os.replace(partial, target)
+
+    def is_cancelled(self, job_id: str) -> bool:
+        return os.path.exists(self._path(job_id, "cancel"))
+
+    # Coordinator side.
+    def cancel(self, job_id: str) -> None:
+        self.ensure_directory()
+        with open(self._path(job_id, "cancel"), "w"):
+            pass
+
+    def forget(self, job_id: str) -> None:
+        self._seen.pop(job_id, None)
+        for suffix in ("progress", "cancel"):
+            try:
+                os.unlink(self._path(job_id, suffix))
+            except FileNotFoundError:
+                pass
+
+    def drain(self) -> list[tuple[str, float, str]]:
+        """Reports that changed since the last drain."""
+        items = []
+        try:
+            entries = [e.name for e in os.scandir(self.directory) if e.name.endswith(".progress")]
+        except FileNotFoundError:
+            return []
+        for name in entries:
+            job_id = name.removesuffix(".progress")
+            try:
+                with open(os.path.join(self.directory, name)) as report:
+                    fraction, message = json.load(report)
+            except (OSError, ValueError, TypeError):  # gone meanwhile, or not ours
+                continue
+            if self._seen.get(job_id) != (fraction, message):
+                self._seen[job_id] = (fraction, message)
+                items.append((job_id, float(fraction), str(message)))
+        return items
+
+    def ensure_directory(self) -> None:
+        os.makedirs(self.directory, mode=0o700, exist_ok=True)
+
+    def is_usable(self) -> bool:
+        """The directory exists (re-created if a temp cleaner removed it) and takes a write."""
+        probe = os.path.join(self.directory, f"probe-{os.getpid()}.tmp")
+        try:
+            self.ensure_directory()
+            with open(probe, "w") as out:
+                out.write("ok")
+            os.unlink(probe)
+            return True
+        except OSError:
+            return False
+
+    def remove(self) -> None:
+        shutil.rmtree(self.directory, ignore_errors=True)
+
+
+def _channel_directory() -> str:
+    """A private directory, in shared memory where there is one (reports never touch disk)."""
+    base = "/dev/shm" if os.access("/dev/shm", os.W_OK) else None
+    return tempfile.mkdtemp(prefix="bds-channel-", dir=base)
 
 
 # Job ids cancelled on this Dask worker process, filled by the coordinator's broadcasts.
@@ -131,7 +227,7 @@ class DaskChannel:
 
 
 # ---- what a worker runs ------------------------------------------------------------------------
-# Progress reports and cancel checks cross processes (a Manager, a Dask scheduler round trip):
+# Progress reports and cancel checks cross processes (a file, a Dask scheduler round trip):
 # a task may call back hundreds of times a second, so reports are passed on at most this often.
 REPORT_INTERVAL = 0.2  # [s]
 
@@ -181,6 +277,14 @@ class ExecutorHandle:
     def submit(self, *args):
         return self.executor.submit(run_job, *args)
 
+    def needs_restart(self, worker_crashed: bool) -> bool:
+        """Restart after this step? (``worker_crashed``: a future failed with a worker crash)."""
+        return worker_crashed
+
+    def health(self) -> dict[str, str]:
+        """State of each part jobs need: ``up``, or what is wrong (readiness)."""
+        return {"executor": "up", "channel": "up"}
+
     def restart(self) -> None:
         self.executor.shutdown(wait=False, cancel_futures=True)
         self.executor = self._make_executor()
@@ -211,25 +315,50 @@ def _start_worker() -> None:
     warm_up()
 
 
-def _process_context():
+def process_context():
     return multiprocessing.get_context("forkserver" if sys.platform == "linux" else "spawn")
 
 
+def _ready() -> bool:
+    """A no-op that proves a worker started (and ran its initializer)."""
+    return True
+
+
 class ProcessExecutor(ExecutorHandle):
+    """A process pool; a pool a dead worker (or forkserver) broke is replaced, never reused."""
+
     name = "process"
 
     def _make_channel(self):
-        self._manager = _process_context().Manager()
-        return QueueChannel(self._manager.Queue(), self._manager.dict())
+        return FileChannel(_channel_directory())
 
     def _make_executor(self) -> Executor:
-        return ProcessPoolExecutor(
-            self.workers, mp_context=_process_context(), initializer=_start_worker
+        pool = ProcessPoolExecutor(
+            self.workers, mp_context=process_context(), initializer=_start_worker
         )
+        # One no-op per worker starts them all now (the pool would start them one job at a
+        # time, each paying its warm-up then); "starting" until every one has answered.
+        self._started = [pool.submit(_ready) for _ in range(self.workers)]
+        return pool
+
+    def needs_restart(self, worker_crashed: bool) -> bool:
+        # Also a pool that broke while idle: submitting to it would fail every job.
+        return self._pool_state() == "broken"
+
+    def _pool_state(self) -> str:
+        if getattr(self.executor, "_broken", False):  # set within ms of a worker's death
+            return "broken"
+        if not all(started.done() for started in self._started):
+            return "starting"
+        return "up" if all(f.exception() is None for f in self._started) else "broken"
+
+    def health(self) -> dict[str, str]:
+        channel = "up" if self.channel.is_usable() else "down"
+        return {"executor": self._pool_state(), "channel": channel}
 
     def shutdown(self, wait: bool = True) -> None:
         super().shutdown(wait)
-        self._manager.shutdown()
+        self.channel.remove()
 
 
 def _dask_warm_up_plugin():

@@ -62,6 +62,7 @@ def service_settings(tmp_path, **overrides) -> Settings:
         poll_interval=0.02,
         lease_seconds=5.0,
         load_examples=False,
+        allowed_hosts=["testserver"],  # the Host of Starlette's test client
     )
     return Settings(**{**values, **overrides})
 

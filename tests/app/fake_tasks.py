@@ -68,7 +68,18 @@ def stuck(well_config: dict, options: dict, progress) -> dict:
     return {"kind": "stuck", "summary": tasks.summary()}
 
 
+def ticking(well_config: dict, options: dict, progress) -> dict:
+    """Run ``seconds`` [s] reporting a new fraction every 0.1 s (a stream of progress events)."""
+    seconds = float(options.get("seconds", 5))
+    steps = max(1, int(seconds * 10))
+    for step in range(steps):
+        time.sleep(seconds / steps)
+        progress((step + 1) / steps, f"tick {step + 1} of {steps}")
+    return {"kind": "ticking", "summary": tasks.summary()}
+
+
 FAKES = {
+    "ticking": ticking,
     "stuck": stuck,
     "sum_of_squares": sum_of_squares,
     "failing": failing,

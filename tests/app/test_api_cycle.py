@@ -127,7 +127,10 @@ def test_cancel_a_queued_job_over_http(api_only):
 def test_health_presets_and_plotly_js(client):
     assert client.get("/healthz").json() == {"status": "ok"}
     ready = client.get("/readyz").json()
-    assert ready == {"status": "ready", "migrated": True, "worker": "up"}
+    assert ready == {
+        "status": "ready", "migrated": True, "worker": "up", "executor": "up", "channel": "up",
+        "event_streams": 0,
+    }  # fmt: skip
     presets = client.get("/api/v1/presets").json()
     assert "table1" in [p["name"] for p in presets["presets"]]
     assert len(presets["example_wells"]) >= 1

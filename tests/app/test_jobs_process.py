@@ -109,3 +109,60 @@ def test_cancel_reaches_a_worker_process(process_setup):
     coordinator.run_until_idle(timeout=20)  # far below the task's 60 s
     with Session(engine) as session:
         assert session.get(Job, job_id).status == "cancelled"
+
+
+def test_the_file_channel_passes_reports_and_cancel_flags_between_processes(tmp_path):
+    import multiprocessing
+    import pickle
+
+    from app.jobs.executors import FileChannel
+
+    channel = FileChannel(str(tmp_path / "channel"))
+    channel.ensure_directory()
+    worker_side = pickle.loads(pickle.dumps(channel))  # what a worker process gets
+    process = multiprocessing.get_context("spawn").Process(
+        target=worker_side.report, args=("abc123", 0.5, "halfway")
+    )
+    process.start()
+    process.join()
+    assert channel.drain() == [("abc123", 0.5, "halfway")]
+    assert channel.drain() == []  # only changes are passed on
+    assert not worker_side.is_cancelled("abc123")
+    channel.cancel("abc123")
+    assert worker_side.is_cancelled("abc123")
+    channel.forget("abc123")
+    assert not worker_side.is_cancelled("abc123") and channel.drain() == []
+    with pytest.raises(ValueError, match="alphanumeric"):
+        channel.report("../escape", 0.1, "")
+    channel.remove()
+    assert channel.is_usable()  # a cleaned-up temp directory is made again
+
+
+def test_readiness_names_a_broken_pool_and_the_coordinator_recovers_while_idle(process_setup):
+    import os
+    import signal
+
+    engine, coordinator = process_setup
+    _wait_up(coordinator)
+    coordinator.step()  # a heartbeat: this coordinator steps only when called
+    assert coordinator.health() == {"worker": "up", "executor": "up", "channel": "up"}
+    pool = coordinator.executor.executor
+    for pid in list(pool._processes):  # no job running: the pool breaks while idle
+        os.kill(pid, signal.SIGKILL)
+    deadline = time.monotonic() + 30
+    while coordinator.executor.health()["executor"] != "broken":
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    coordinator.step()  # replaces the pool without any job having failed on it
+    assert coordinator.executor.executor is not pool
+    assert coordinator.executor.health()["executor"] in ("starting", "up")
+    _wait_up(coordinator)
+    assert _run(engine, coordinator, "sum_of_squares", {"n": 10}).attempts == 1
+
+
+def _wait_up(coordinator, timeout: float = 120) -> None:
+    deadline = time.monotonic() + timeout
+    while coordinator.executor.health()["executor"] != "up":
+        assert time.monotonic() < deadline, coordinator.executor.health()
+        coordinator.step()
+        time.sleep(0.05)

@@ -189,3 +189,25 @@ def test_a_model_root_find_that_fails_is_a_422_not_a_500(limited, monkeypatch):
     app.schemas._scenario_from_json.cache_clear()
     errors = _errors(limited.post(WELLS, json=well_body("odd")))
     assert "cannot evaluate this configuration" in errors[("body",)]["msg"]
+
+
+def test_batch_repeats_and_total_job_count_are_refused_before_queueing(tmp_path):
+    settings = service_settings(tmp_path, max_batch_size=1000, max_batch_jobs=10)
+    migrate(settings.resolved_database_url)
+    with TestClient(create_app(settings, run_coordinator=False)) as client:
+        ids = [_well(client, f"W{i}") for i in range(4)]
+        repeated = client.post(BATCHES, json={"well_ids": [ids[0], ids[1], ids[0]],
+                                              "analyses": ["simulate", "simulate"]})  # fmt: skip
+        errors = _errors(repeated)
+        assert "repeats well_ids[0]" in errors[("body", "well_ids", 2)]["msg"]
+        assert errors[("body", "analyses", 1)]["type"] == "duplicate"
+        kinds = ["simulate", "recommend", "full_report"]
+        too_many = _errors(client.post(BATCHES, json={"well_ids": ids, "analyses": kinds}))
+        error = too_many[("body", "analyses")]
+        assert "4 wells x 3 analyses = 12 jobs" in error["msg"]
+        assert error["allowed_range"] == "[1, 10]"
+        seven = client.post(BATCHES, json={"analyses": ["simulate"] * 7, "well_ids": ids[:1]})
+        assert ("body", "analyses") in _errors(seven)  # at most one of each kind
+        assert _no_jobs(client)
+        fits = client.post(BATCHES, json={"well_ids": ids[:3], "analyses": kinds})
+        assert fits.status_code == 202  # 9 jobs

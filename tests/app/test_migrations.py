@@ -13,7 +13,10 @@ from sqlmodel import Session, select
 from app.db import alembic_config, make_engine, migrate
 from app.models import Job, Result, Well, WellSnapshot
 
-TABLES = {"wells", "well_snapshots", "jobs", "results", "idempotency_records"}
+TABLES = {
+    "wells", "well_snapshots", "jobs", "results", "idempotency_records", "auth_sessions",
+    "server_secrets",
+}  # fmt: skip
 
 pytestmark = pytest.mark.both_stores
 

@@ -9,6 +9,7 @@ import secrets
 import pytest
 from conftest import service_settings, well_body
 from fastapi.testclient import TestClient
+from sqlmodel import select
 
 from app import pages
 from app.cli import main
@@ -209,3 +210,147 @@ def test_an_unexpected_500_is_problem_json_with_the_security_headers(tmp_path):
     assert response.headers["content-security-policy"] == CONTENT_SECURITY_POLICY
     assert response.headers["x-frame-options"] == "DENY"
     assert "secret internals" not in response.text
+
+
+# ---- Host header, sessions, throttling ---------------------------------------------------------
+def test_foreign_host_names_are_refused_dns_rebinding(api_only):
+    rebinding = {"Host": "evil.example", "Origin": "http://evil.example"}
+    created = api_only.post(WELLS, json=well_body(), headers=rebinding)
+    assert created.status_code == 400 and "evil.example" in created.json()["detail"]
+    assert api_only.get(WELLS, headers={"Host": "evil.example:8000"}).status_code == 400
+    assert api_only.delete(f"{WELLS}/1", headers=rebinding).status_code == 400
+    for host in ("localhost:8000", "127.0.0.1", "[::1]:8000", "testserver"):
+        assert api_only.get(WELLS, headers={"Host": host}).status_code == 200, host
+    assert api_only.get(WELLS).json()["items"] == []  # nothing was created
+
+
+def test_allowed_hosts_setting_and_wildcard_binds(tmp_path):
+    from app.security import allowed_hosts
+
+    base = service_settings(tmp_path)
+    assert allowed_hosts(base) == {"127.0.0.1", "localhost", "::1", "testserver"}
+    named = service_settings(tmp_path, host="10.0.0.5", allowed_hosts=["bds.example.com"])
+    assert allowed_hosts(named) == {"10.0.0.5", "localhost", "127.0.0.1", "::1",
+                                    "bds.example.com"}  # fmt: skip
+    assert allowed_hosts(service_settings(tmp_path, allowed_hosts=["*"])) is None
+    assert allowed_hosts(service_settings(tmp_path, host="0.0.0.0", allowed_hosts=[])) is None
+
+
+def _login(client, token, session: str | None = None):
+    """Sign in as a browser holding ``session`` (or no cookie)."""
+    client.cookies.clear()
+    if session:
+        client.cookies.set(SESSION_COOKIE, session)
+    return client.post("/auth/login", data={"token": token, "next": "/"},
+                       follow_redirects=False)  # fmt: skip
+
+
+def _with_session(client, value):
+    client.cookies.clear()
+    client.cookies.set(SESSION_COOKIE, value)
+    return client.get(WELLS)
+
+
+def test_sessions_are_random_rotated_and_ended_on_the_server(locked, token):
+    first = _login(locked, token).cookies[SESSION_COOKIE]
+    other = _login(locked, token).cookies[SESSION_COOKIE]
+    assert first != other  # random per login
+    assert _with_session(locked, first).status_code == 200
+    rotated = _login(locked, token, session=first).cookies[SESSION_COOKIE]
+    assert rotated not in (first, other)
+    assert _with_session(locked, first).status_code == 401  # replaced by the new login
+    assert _with_session(locked, rotated).status_code == 200
+    _with_session(locked, rotated)
+    locked.post("/auth/logout")
+    assert _with_session(locked, rotated).status_code == 401  # a replayed copy is dead too
+    assert _with_session(locked, other).status_code == 200  # another browser's session lives
+    assert _with_session(locked, "forged-" + other).status_code == 401
+
+
+def test_sessions_expire_and_die_with_a_new_token(tmp_path, token):
+    from datetime import timedelta
+
+    from sqlmodel import Session, update
+
+    from app.db import make_engine
+    from app.models import AuthSession, utcnow
+
+    with _client(tmp_path, api_token=token) as client:
+        value = _login(client, token).cookies[SESSION_COOKIE]
+        assert _with_session(client, value).status_code == 200
+        engine = make_engine(client.app.state.settings.resolved_database_url)
+        with Session(engine) as session:
+            session.exec(update(AuthSession).values(expires_at=utcnow() - timedelta(seconds=1)))
+            session.commit()
+        assert _with_session(client, value).status_code == 401
+        fresh = _login(client, token).cookies[SESSION_COOKIE]
+        with Session(engine) as session:  # the expired one was purged at that login
+            assert len(session.exec(select(AuthSession)).all()) == 1
+        engine.dispose()
+    with _client(tmp_path, api_token=token + "-rotated") as client:
+        assert _with_session(client, fresh).status_code == 401
+
+
+def test_failed_bearers_and_logins_are_throttled_with_retry_after(tmp_path, token):
+    with _client(tmp_path, api_token=token, max_auth_failures=3) as client:
+        statuses = [client.get(WELLS, headers=_bearer("guess")).status_code for _ in range(4)]
+        assert statuses == [401, 401, 401, 429]
+        throttled = client.get(WELLS, headers=_bearer(token))  # right or wrong: wait
+        assert throttled.status_code == 429 and int(throttled.headers["retry-after"]) >= 1
+        assert throttled.headers["content-type"].startswith("application/problem+json")
+        login = client.post("/auth/login", data={"token": token})
+        assert login.status_code == 429 and "Retry-After" in login.headers
+        assert client.get("/healthz").status_code == 200  # the probes are not affected
+
+
+def test_throttle_refills_and_stays_bounded():
+    from app.security import FailureThrottle
+
+    throttle = FailureThrottle(per_minute=60, max_clients=3)
+    throttle.failed("a")
+    assert throttle.retry_after("a") is None  # 59 left
+    for _ in range(60):
+        throttle.failed("b")
+    assert throttle.retry_after("b") == 1  # refills one per second
+    for client in ("c", "d", "e"):
+        throttle.failed(client)
+    assert len(throttle._buckets) == 3 and "a" not in throttle._buckets
+
+
+# ---- bodies, errors, logs -----------------------------------------------------------------------
+def test_a_chunked_json_body_over_the_limit_is_413(tmp_path):
+    with _client(tmp_path, max_request_body=4096) as client:
+        chunks = (b'{"name": "' + b"x" * 3000 for _ in range(3))
+        response = client.post(WELLS, content=chunks, headers={"Content-Type": "application/json"})
+        assert response.status_code == 413
+        assert response.headers["content-type"].startswith("application/problem+json")
+
+
+def test_an_unexpected_error_is_answered_not_raised_to_the_server(tmp_path):
+    settings = service_settings(tmp_path)
+    migrate(settings.resolved_database_url)
+    app = create_app(settings, run_coordinator=False)
+
+    @app.get("/boom")
+    def boom():
+        raise RuntimeError("secret internals")
+
+    # The test client re-raises whatever reaches the server; the answer means nothing did, so
+    # uvicorn keeps the keep-alive connection for the client's next request.
+    with TestClient(app) as client:
+        assert client.get("/boom").status_code == 500
+        assert client.get("/healthz").status_code == 200
+
+
+def test_query_string_secrets_are_scrubbed_from_access_log_records(token):
+    from app.serving import QuerySecretsFilter
+
+    record = logging.LogRecord(
+        "uvicorn.access", logging.INFO, __file__, 1, '%s - "%s %s HTTP/%s" %d',
+        ("127.0.0.1:5000", "GET", f"/api/v1/wells?x={token}&access_token=abc&page_size=5&"
+         f"page_token=zzz", "1.1", 401), None,
+    )  # fmt: skip
+    QuerySecretsFilter((token,)).filter(record)
+    line = record.getMessage()
+    assert token not in line and "abc" not in line and "zzz" not in line
+    assert "page_size=5" in line and line.count("[redacted]") == 3

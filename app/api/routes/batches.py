@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
-
 from fastapi import APIRouter, Request, Response
 from fastapi.responses import PlainTextResponse
 from sqlmodel import Session, col, select
@@ -12,6 +9,7 @@ from sqlmodel import Session, col, select
 from app.api.deps import IdempotencyKey, SessionDep, SettingsDep, body_hash, idempotent
 from app.api.routes.analyses import model_errors, validated_options
 from app.api.routes.jobs import get_job
+from app.csv_io import csv_text
 from app.jobs import queue
 from app.models import Job, Result, Well, WellSnapshot
 from app.problems import Problem, field_error
@@ -49,13 +47,7 @@ def create_batch(
     settings: SettingsDep,
     idempotency_key: IdempotencyKey = None,
 ):
-    if body.size > settings.max_batch_size:
-        source = "wells" if body.wells is not None else "well_ids"
-        error = field_error(
-            ["body", source], f"{body.size} wells exceed the limit {settings.max_batch_size}",
-            "limit_exceeded", allowed_range=f"[1, {settings.max_batch_size}]", unit="-",
-        )  # fmt: skip
-        raise Problem(422, "batch too large", title="Validation failed", errors=[error])
+    _check_size(body, settings)
     options = {
         kind: validated_options(kind, body.options.get(kind, {}), settings,
                                 ("body", "options", kind))
@@ -78,6 +70,38 @@ def create_batch(
         return 202, batch_view(session, parent), f"/api/v1/batches/{parent.id}"
 
     return idempotent(request, session, idempotency_key, body_hash(body), produce)
+
+
+def _check_size(body: BatchCreate, settings) -> None:
+    """422 for a batch over the limits (wells, wells x analyses) or with a repeated entry."""
+    source = "wells" if body.wells is not None else "well_ids"
+    jobs = body.size * len(body.analyses)
+    errors = _repeats("well_ids", body.well_ids or []) + _repeats("analyses", body.analyses)
+    if body.size > settings.max_batch_size:
+        errors.append(field_error(
+            ["body", source], f"{body.size} wells exceed the limit {settings.max_batch_size}",
+            "limit_exceeded", allowed_range=f"[1, {settings.max_batch_size}]", unit="-",
+        ))  # fmt: skip
+    if jobs > settings.max_batch_jobs:
+        errors.append(field_error(
+            ["body", "analyses"], f"{body.size} wells x {len(body.analyses)} analyses = {jobs} "
+            f"jobs exceed the limit {settings.max_batch_jobs} (BDS_MAX_BATCH_JOBS)",
+            "limit_exceeded", allowed_range=f"[1, {settings.max_batch_jobs}]", unit="-",
+        ))  # fmt: skip
+    if errors:
+        raise Problem(422, "batch too large or with repeats", title="Validation failed",
+                      errors=errors[:100])  # fmt: skip
+
+
+def _repeats(field: str, items: list) -> list[dict]:
+    first: dict = {}
+    errors = []
+    for i, value in enumerate(items):
+        if value in first:
+            msg = f"{value!r} repeats {field}[{first[value]}]"
+            errors.append(field_error(["body", field, i], msg, "duplicate"))
+        first.setdefault(value, i)
+    return errors
 
 
 def _check_model(snapshots: list[WellSnapshot], body: BatchCreate, options: dict,
@@ -166,14 +190,13 @@ def read_batch(batch_id: str, session: SessionDep) -> dict:
 )
 def batch_summary_csv(batch_id: str, session: SessionDep) -> Response:
     view = batch_view(session, _get_batch(session, batch_id))
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(SUMMARY_COLUMNS)
-    for rank, row in enumerate(view["rows"], start=1):
-        row = {**row, "rank": rank}
-        writer.writerow(["" if row.get(c) is None else row.get(c) for c in SUMMARY_COLUMNS])
+    rows = (
+        [{**row, "rank": rank}.get(c) for c in SUMMARY_COLUMNS]
+        for rank, row in enumerate(view["rows"], start=1)
+    )
     headers = {"Content-Disposition": f'attachment; filename="batch-{batch_id}.csv"'}
-    return Response(out.getvalue(), media_type="text/csv; charset=utf-8", headers=headers)
+    return Response(csv_text(SUMMARY_COLUMNS, rows), media_type="text/csv; charset=utf-8",
+                    headers=headers)  # fmt: skip
 
 
 @router.delete("/{batch_id}", status_code=202, response_model=BatchPublic, summary="Cancel")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Request
+from fastapi.concurrency import run_in_threadpool
 
 from app.csv_io import CsvImportError, parse_card_table
 from app.problems import Problem
@@ -24,7 +25,8 @@ async def parse_card(request: Request) -> dict:
     if len(raw) > MAX_CARD_BYTES:
         raise Problem(413, f"a card table is at most {MAX_CARD_BYTES} bytes")
     try:
-        return parse_card_table(raw.decode("utf-8-sig"))
+        # A 2 MB table is parsed in a worker thread, not on the event loop.
+        return await run_in_threadpool(parse_card_table, raw.decode("utf-8-sig"))
     except UnicodeDecodeError:
         raise Problem(415, "the card table must be UTF-8 text") from None
     except CsvImportError as exc:

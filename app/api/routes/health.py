@@ -1,4 +1,4 @@
-"""Liveness (/healthz) and readiness (/readyz: database migrated, coordinator running)."""
+"""Liveness (/healthz) and readiness (/readyz: every part a job needs, checked each call)."""
 
 from __future__ import annotations
 
@@ -12,18 +12,27 @@ router = APIRouter(tags=["health"])
 
 
 @router.get("/healthz", summary="The process answers")
-def healthz() -> dict:
+async def healthz() -> dict:
+    # async and without a dependency: answered on the event loop, never queued for a thread
     return {"status": "ok"}
 
 
-@router.get("/readyz", summary="Ready for work: schema at head and a live coordinator")
+@router.get(
+    "/readyz",
+    summary="Ready for work: schema at head, coordinator loop, executor and progress channel up",
+)
 def readyz(request: Request) -> JSONResponse:
     try:
         migrated = is_migrated(request.app.state.engine)
     except SQLAlchemyError:
         migrated = False
     coordinator = request.app.state.coordinator
-    worker = "external" if coordinator is None else ("up" if coordinator.is_alive else "down")
-    ready = migrated and worker != "down"
-    body = {"status": "ready" if ready else "not ready", "migrated": migrated, "worker": worker}
+    parts = {"worker": "external"} if coordinator is None else coordinator.health()
+    ready = migrated and all(state in ("up", "external") for state in parts.values())
+    body = {
+        "status": "ready" if ready else "not ready",
+        "migrated": migrated,
+        **parts,
+        "event_streams": request.app.state.progress_hub.open_streams,
+    }
     return JSONResponse(body, status_code=200 if ready else 503)

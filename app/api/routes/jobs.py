@@ -2,28 +2,28 @@
 
 from __future__ import annotations
 
-import asyncio
-import json
-from collections.abc import AsyncIterator
 from typing import Annotated
 
 from fastapi import APIRouter, Query, Request
+from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import StreamingResponse
 from sqlalchemy.engine import Engine
 from sqlmodel import Session, col, select
+from starlette.background import BackgroundTask
 
-from app.api.deps import SessionDep
+from app.api.deps import PageKey, SessionDep
 from app.api.paging import Order, decode_token, encode_token
+from app.api.progress_streams import ProgressHub
 from app.jobs import queue
 from app.models import TERMINAL_STATES, Job, Result, WellSnapshot
 from app.problems import Problem
 from app.schemas import MAX_ROW_ID, JobPage, JobPublic, ResultPublic
+from app.security import client_address
 
 router = APIRouter(prefix="/jobs", tags=["jobs"])
 
 # Newest first; created_at ties broken by id.
 _NEWEST_FIRST = Order("created", col(Job.created_at), col(Job.id), descending=True)
-SSE_POLL_SECONDS = 0.25
 
 
 def job_public(job: Job) -> dict:
@@ -40,6 +40,7 @@ def get_job(session: Session, job_id: str) -> Job:
 @router.get("", response_model=JobPage, summary="List jobs, newest first")
 def list_jobs(
     session: SessionDep,
+    page_key: PageKey,
     status: str | None = None,
     kind: str | None = None,
     well_id: Annotated[int | None, Query(ge=1, le=MAX_ROW_ID)] = None,
@@ -53,14 +54,14 @@ def list_jobs(
         if value is not None:
             query = query.where(getattr(Job, name) == value)
     if page_token:
-        created, job_id = decode_token(page_token, _NEWEST_FIRST, filters)
+        created, job_id = decode_token(page_token, _NEWEST_FIRST, filters, page_key)
         query = query.where(_NEWEST_FIRST.after(_parse_time(created), job_id))
     rows = session.exec(query.order_by(*_NEWEST_FIRST.order_by()).limit(page_size + 1)).all()
     items = rows[:page_size]
     token = None
     if len(rows) > page_size:
         key = [items[-1].created_at.isoformat(), items[-1].id]
-        token = encode_token(_NEWEST_FIRST, filters, key)
+        token = encode_token(_NEWEST_FIRST, filters, key, page_key)
     return {"items": [job_public(j) for j in items], "next_page_token": token}
 
 
@@ -106,29 +107,31 @@ def read_result(job_id: str, session: SessionDep) -> dict:
 
 @router.get(
     "/{job_id}/events",
-    summary="Server-sent events: `progress` on every change, then one `end`",
+    summary="Server-sent events: `progress` on every change, then one `end` (429/503 beyond the "
+    "stream limits)",
     response_class=StreamingResponse,
 )
-async def job_events(job_id: str, request: Request, session: SessionDep) -> StreamingResponse:
-    get_job(session, job_id)
-    stream = _progress_events(request, request.app.state.engine, job_id)
+async def job_events(job_id: str, request: Request) -> StreamingResponse:
+    engine = request.app.state.engine
+    first = await run_in_threadpool(_read_status, engine, job_id)  # 404 before any stream
+    hub: ProgressHub = request.app.state.progress_hub
+    watcher = hub.open(job_id, client_address(request), first)
     headers = {"Cache-Control": "no-cache", "X-Accel-Buffering": "no"}
-    return StreamingResponse(stream, media_type="text/event-stream", headers=headers)
-
-
-async def _progress_events(request: Request, engine: Engine, job_id: str) -> AsyncIterator[str]:
-    last = None
-    while not await request.is_disconnected():
-        status = await asyncio.to_thread(_read_status, engine, job_id)
-        if status != last:
-            last = status
-            yield f"event: progress\ndata: {json.dumps(status)}\n\n"
-        if status["status"] in TERMINAL_STATES:
-            yield f"event: end\ndata: {json.dumps(status)}\n\n"
-            return
-        await asyncio.sleep(SSE_POLL_SECONDS)
+    return StreamingResponse(
+        hub.events(watcher),
+        media_type="text/event-stream",
+        headers=headers,
+        background=BackgroundTask(hub.close, watcher),  # also when the client left early
+    )
 
 
 def _read_status(engine: Engine, job_id: str) -> dict:
     with Session(engine) as session:
         return job_public(get_job(session, job_id))
+
+
+def read_statuses(engine: Engine, job_ids: list[str]) -> dict[str, dict]:
+    """Public status of each of ``job_ids`` that exists (one query; the progress poller's)."""
+    with Session(engine) as session:
+        jobs = session.exec(select(Job).where(col(Job.id).in_(job_ids))).all()
+        return {job.id: job_public(job) for job in jobs}

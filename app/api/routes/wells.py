@@ -1,16 +1,26 @@
-"""Wells: CRUD with keyset pagination, filters and sorting; CSV import, export and template."""
+"""Wells: CRUD with keyset pagination, filters and sorting; CSV import, export and template.
+
+Writes are compare-and-set on ``version`` (``UPDATE ... WHERE version = :read``), so every
+version is written once and holds one configuration; ``If-Match`` makes the read version the
+client's (412 when the well moved on meanwhile, 428 when ``BDS_REQUIRE_IF_MATCH`` demands it).
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Annotated, Any, Literal
 
-from fastapi import APIRouter, Body, Query, Request, Response
+from fastapi import APIRouter, Body, Header, Query, Request, Response
+from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import PlainTextResponse
 from pydantic import ValidationError
-from sqlmodel import Session, String, cast, col, select
+from sqlalchemy import delete, insert, update
+from sqlmodel import Session, col, select
 
+from app import offload
 from app.api.deps import (
     IdempotencyKey,
+    PageKey,
     SessionDep,
     SettingsDep,
     WellIdPath,
@@ -18,7 +28,9 @@ from app.api.deps import (
     idempotent,
 )
 from app.api.paging import Order, decode_token, encode_token
-from app.csv_io import CsvImportError, csv_to_wells, template_csv, wells_to_csv
+from app.config import Settings
+from app.csv_io import CsvImportError, checked_configs, read_csv, template_csv, wells_to_csv
+from app.db import json_array_contains
 from app.models import Well, utcnow
 from app.problems import Problem, validation_errors
 from app.schemas import (
@@ -26,6 +38,7 @@ from app.schemas import (
     WellCreate,
     WellPage,
     WellPublic,
+    simulation_errors,
 )
 
 router = APIRouter(prefix="/wells", tags=["wells"])
@@ -45,6 +58,19 @@ _SORT_VALUES = {
     "saving": lambda w: w.yearly_saving,
 }
 CSV_MEDIA = "text/csv; charset=utf-8"
+# Writes without If-Match re-read and re-apply when another writer got in first; this many
+# collisions in a row on one well is a 409.
+MAX_WRITE_ATTEMPTS = 20
+
+IfMatch = Annotated[
+    str | None,
+    Header(
+        alias="If-Match",
+        max_length=1000,
+        description='The ETag of the version this change is based on (e.g. "3"); 412 if the '
+        "well has another version now",
+    ),
+]
 
 
 def get_well(session: Session, well_id: int) -> Well:
@@ -58,20 +84,26 @@ def _public(well: Well) -> dict:
     return WellPublic.model_validate(well, from_attributes=True).model_dump(mode="json")
 
 
-def _filtered(query, name: str | None, field: str | None, tag: str | None):
+def etag(version: int) -> str:
+    """The well's ETag: its version, quoted (a strong validator of the configuration)."""
+    return f'"{version}"'
+
+
+def _filtered(session: Session, query, name: str | None, field: str | None, tag: str | None):
     if name:
         query = query.where(col(Well.name).icontains(name, autoescape=True))
     if field:
         query = query.where(Well.field == field)
-    if tag:
-        # tags is a JSON list; match the quoted element so "ab" does not match "abc".
-        query = query.where(cast(Well.tags, String).contains(f'"{tag}"', autoescape=True))
+    if tag:  # whole tags only: "ab" does not match "abc"
+        dialect = session.get_bind().dialect.name
+        query = query.where(json_array_contains(Well.tags, tag, dialect))
     return query
 
 
 @router.get("", response_model=WellPage, summary="List wells (paginated)")
 def list_wells(
     session: SessionDep,
+    page_key: PageKey,
     page_size: Annotated[int, Query(ge=1, le=500)] = 50,
     page_token: Annotated[str | None, Query(description="From next_page_token")] = None,
     sort: SortKey = "id",
@@ -81,16 +113,16 @@ def list_wells(
 ) -> dict:
     order = _ORDERS[sort]
     filters = {"name": name, "field": field, "tag": tag}
-    query = _filtered(select(Well), name, field, tag)
+    query = _filtered(session, select(Well), name, field, tag)
     if page_token:
-        query = query.where(order.after(*decode_token(page_token, order, filters)))
+        query = query.where(order.after(*decode_token(page_token, order, filters, page_key)))
     rows = session.exec(query.order_by(*order.order_by()).limit(page_size + 1)).all()
     items, more = rows[:page_size], len(rows) > page_size
     token = None
     if more:
         last = items[-1]
         value = _SORT_VALUES[sort.lstrip("-")](last)
-        token = encode_token(order, filters, order.row_key(value, last.id))
+        token = encode_token(order, filters, order.row_key(value, last.id), page_key)
     return {"items": [_public(w) for w in items], "next_page_token": token}
 
 
@@ -102,22 +134,31 @@ def create_well(
     idempotency_key: IdempotencyKey = None,
 ):
     def produce():
+        _check_simulatable(body)
         well = Well(**_stored(body))
         session.add(well)
         session.flush()
         return 201, _public(well), f"/api/v1/wells/{well.id}"
 
-    return idempotent(request, session, idempotency_key, body_hash(body), produce)
+    response = idempotent(request, session, idempotency_key, body_hash(body), produce)
+    response.headers.setdefault("ETag", etag(1))
+    return response
+
+
+def _check_simulatable(body: WellCreate) -> None:
+    errors = simulation_errors(body)
+    if errors:
+        raise Problem(422, "invalid request: body", title="Validation failed", errors=errors)
 
 
 def _stored(body: WellCreate) -> dict:
     """Table values: the whole configuration plus its name, field and tags for filtering."""
-    return {
-        "name": body.name,
-        "field": body.field,
-        "tags": body.tags,
-        "config": body.model_dump(mode="json"),
-    }
+    return _stored_config(body.model_dump(mode="json"))
+
+
+def _stored_config(config: dict) -> dict:
+    return {"name": config["name"], "field": config["field"], "tags": config["tags"],
+            "config": config}  # fmt: skip
 
 
 @router.get("/template.csv", response_class=PlainTextResponse, summary="CSV import template")
@@ -136,7 +177,8 @@ def export_csv(
         Literal["si", "field"], Query(description="si: base units; field: '12 in' cells")
     ] = "si",
 ) -> Response:
-    wells = session.exec(_filtered(select(Well), name, field, tag).order_by(col(Well.id))).all()
+    query = _filtered(session, select(Well), name, field, tag).order_by(col(Well.id))
+    wells = session.exec(query).all()
     text = wells_to_csv((w.config for w in wells), units)
     headers = {"Content-Disposition": 'attachment; filename="wells.csv"'}
     return Response(text, media_type=CSV_MEDIA, headers=headers)
@@ -152,62 +194,153 @@ def export_csv(
 )
 async def import_csv(
     request: Request,
-    session: SessionDep,
     settings: SettingsDep,
     idempotency_key: IdempotencyKey = None,
 ):
     raw = await request.body()
-    try:
-        wells = csv_to_wells(raw.decode("utf-8-sig"))
-    except UnicodeDecodeError:
-        raise Problem(415, "the CSV body must be UTF-8 text") from None
-    except CsvImportError as exc:
-        raise Problem(422, str(exc), title="Validation failed", errors=exc.errors) from None
-    if len(wells) > settings.max_batch_size:
-        raise Problem(413, f"{len(wells)} rows exceed BDS_MAX_BATCH_SIZE {settings.max_batch_size}")
+    # Checking 1,000 wells takes seconds of CPU: never on the event loop, and for a large file
+    # not in this process either (app.offload).
+    return await run_in_threadpool(_import, request, raw, settings, idempotency_key)
 
+
+def _import(request: Request, raw: bytes, settings: Settings, idempotency_key: str | None):
     def produce():
-        rows = [Well(**_stored(w)) for w in wells]
-        session.add_all(rows)
-        session.flush()
-        return 201, {"created": len(rows), "ids": [w.id for w in rows]}, None
+        try:
+            text = raw.decode("utf-8-sig")
+        except UnicodeDecodeError:
+            raise Problem(415, "the CSV body must be UTF-8 text") from None
+        try:
+            header, rows = read_csv(text, settings.max_batch_size, settings.max_csv_cell)
+            if len(rows) > offload.OFFLOAD_ROWS:
+                configs = request.app.state.offload.run(checked_configs, header, rows)
+            else:
+                configs = checked_configs(header, rows)
+        except CsvImportError as exc:
+            raise Problem(exc.status, str(exc), title="Validation failed",
+                          errors=exc.errors) from None  # fmt: skip
+        ids = _insert_wells(session, configs)
+        return 201, {"created": len(ids), "ids": ids}, None
 
-    return idempotent(request, session, idempotency_key, body_hash(raw), produce)
+    with Session(request.app.state.engine) as session:
+        return idempotent(request, session, idempotency_key, body_hash(raw), produce)
 
 
-@router.get("/{well_id}", response_model=WellPublic, summary="One well")
-def read_well(well_id: WellIdPath, session: SessionDep) -> dict:
-    return _public(get_well(session, well_id))
+def _insert_wells(session: Session, configs: list[dict]) -> list[int]:
+    """One multi-row INSERT (ids back in order): 1,000 ORM objects would hold the GIL for a
+    noticeable time."""
+    if not configs:
+        return []
+    now = utcnow()
+    values = [{**_stored_config(c), "version": 1, "created_at": now, "updated_at": now}
+              for c in configs]  # fmt: skip
+    inserted = session.execute(insert(Well).returning(Well.id, sort_by_parameter_order=True),
+                               values)  # fmt: skip
+    return list(inserted.scalars())
 
 
-def _save(session: Session, well: Well, values: dict) -> dict:
-    for key, value in values.items():
-        setattr(well, key, value)
-    well.version += 1
-    well.updated_at = utcnow()
-    session.add(well)
-    session.commit()
-    session.refresh(well)
+@router.get("/{well_id}", response_model=WellPublic, summary="One well (ETag: its version)")
+def read_well(well_id: WellIdPath, session: SessionDep, response: Response) -> dict:
+    well = get_well(session, well_id)
+    response.headers["ETag"] = etag(well.version)
     return _public(well)
 
 
-@router.put("/{well_id}", response_model=WellPublic, summary="Replace a well")
-def replace_well(well_id: WellIdPath, body: WellCreate, session: SessionDep) -> dict:
-    return _save(session, get_well(session, well_id), _stored(body))
+class _Precondition:
+    """A parsed ``If-Match``: ``*``, or the versions of a list of strong ETags."""
+
+    def __init__(self, header: str):
+        self.header = header.strip()
+        self.versions = {tag.strip().strip('"') for tag in self.header.split(",")}
+
+    def matches(self, version: int) -> bool:
+        return self.header == "*" or str(version) in self.versions
+
+    def refusal(self, well: Well) -> Problem:
+        return Problem(
+            412,
+            f"If-Match {self.header} does not match the current version {etag(well.version)} "
+            f"of well {well.id}; GET it again and reapply the change",
+            headers={"ETag": etag(well.version)},
+        )
+
+
+def _precondition(if_match: str | None, settings: Settings) -> _Precondition | None:
+    if if_match is not None:
+        return _Precondition(if_match)
+    if settings.require_if_match:
+        raise Problem(
+            428,
+            "this service requires If-Match on changes to a well (BDS_REQUIRE_IF_MATCH): send "
+            "the ETag of the version the change is based on",
+        )
+    return None
+
+
+def _write(
+    session: Session,
+    well_id: int,
+    precondition: _Precondition | None,
+    new_values: Callable[[Well], dict],
+    response: Response,
+) -> dict:
+    """Compare-and-set ``new_values(well)`` onto the version just read; without If-Match a
+    lost race re-reads and re-applies (a merge patch then merges into the newer version)."""
+    for _ in range(MAX_WRITE_ATTEMPTS):
+        well = get_well(session, well_id)
+        if precondition is not None and not precondition.matches(well.version):
+            raise precondition.refusal(well)
+        values = new_values(well)
+        written = session.exec(
+            update(Well)
+            .where(col(Well.id) == well_id, col(Well.version) == well.version)
+            .values(**values, version=well.version + 1, updated_at=utcnow())
+        ).rowcount
+        if written == 1:
+            # Read back inside the same transaction: exactly the row this request wrote.
+            public = _public(session.get(Well, well_id, populate_existing=True))
+            session.commit()
+            response.headers["ETag"] = etag(public["version"])
+            return public
+        session.rollback()
+        if precondition is not None:
+            raise precondition.refusal(get_well(session, well_id))
+    raise Problem(409, f"well {well_id} kept changing while this change was applied; retry")
+
+
+@router.put("/{well_id}", response_model=WellPublic, summary="Replace a well (If-Match: its ETag)")
+def replace_well(
+    well_id: WellIdPath,
+    body: WellCreate,
+    session: SessionDep,
+    settings: SettingsDep,
+    response: Response,
+    if_match: IfMatch = None,
+) -> dict:
+    precondition = _precondition(if_match, settings)
+    _check_simulatable(body)
+    values = _stored(body)
+    return _write(session, well_id, precondition, lambda well: values, response)
 
 
 @router.patch(
     "/{well_id}",
     response_model=WellPublic,
-    summary="Update part of a well (JSON merge patch of the configuration, RFC 7396)",
+    summary="Update part of a well (JSON merge patch of the configuration, RFC 7396; If-Match)",
 )
 def patch_well(
     well_id: WellIdPath,
     session: SessionDep,
+    settings: SettingsDep,
+    response: Response,
     patch: Annotated[dict[str, Any], Body(description="Partial WellConfig; null resets")],
+    if_match: IfMatch = None,
 ) -> dict:
-    well = get_well(session, well_id)
-    return _save(session, well, _stored(_validated(merge_patch(well.config, patch))))
+    precondition = _precondition(if_match, settings)
+
+    def patched(well: Well) -> dict:
+        return _stored(_validated(merge_patch(well.config, patch)))
+
+    return _write(session, well_id, precondition, patched, response)
 
 
 def merge_patch(target, patch):
@@ -225,16 +358,36 @@ def merge_patch(target, patch):
 
 def _validated(config: dict) -> WellCreate:
     try:
-        return WellCreate.model_validate(config)
+        well = WellCreate.model_validate(config)
     except ValidationError as exc:
         errors = validation_errors(exc.errors(), ("body",))
         raise Problem(
             422, "invalid configuration", title="Validation failed", errors=errors
         ) from None
+    _check_simulatable(well)
+    return well
 
 
-@router.delete("/{well_id}", status_code=204, summary="Delete a well (results keep snapshots)")
-def delete_well(well_id: WellIdPath, session: SessionDep) -> Response:
-    session.delete(get_well(session, well_id))
-    session.commit()
-    return Response(status_code=204)
+@router.delete(
+    "/{well_id}",
+    status_code=204,
+    summary="Delete a well (results keep snapshots; If-Match: its ETag)",
+)
+def delete_well(
+    well_id: WellIdPath, session: SessionDep, settings: SettingsDep, if_match: IfMatch = None
+) -> Response:
+    precondition = _precondition(if_match, settings)
+    for _ in range(MAX_WRITE_ATTEMPTS):
+        well = get_well(session, well_id)
+        if precondition is not None and not precondition.matches(well.version):
+            raise precondition.refusal(well)
+        version = well.version
+        deleted = session.exec(
+            delete(Well).where(col(Well.id) == well_id, col(Well.version) == version)
+        ).rowcount
+        session.commit()
+        if deleted == 1:
+            return Response(status_code=204)
+        if precondition is not None:
+            raise precondition.refusal(get_well(session, well_id))
+    raise Problem(409, f"well {well_id} kept changing while it was deleted; retry")
