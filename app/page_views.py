@@ -13,9 +13,9 @@ from functools import cache
 from sqlmodel import Session, col, select
 
 from app import display
+from app.csv_safe import csv_text
 from app.display import show
 from app.field_text import CHOICE_LABELS, FIELD_TEXT, UNIT_OVERRIDES
-from app.csv_safe import csv_text
 from app.models import Job, Result, Well
 from app.recommendation import STATUS_ORDER, VISIT_STATUSES, fleet_figures
 from app.schemas import WellConfig
