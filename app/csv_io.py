@@ -31,6 +31,7 @@ from bds_model.units import from_si, to_si, unit_info
 META_COLUMNS = ("name", "field", "tags")
 NULL = "null"  # an explicit None, for fields whose default is not None
 MAX_CELL = 1_000_000  # [characters] default of BDS_MAX_CSV_CELL: a 5000-point card fits
+MAX_ROWS = 1000  # default of BDS_MAX_BATCH_SIZE
 MAX_ERRORS = 100  # entries of a 422 about a file
 # The limits are checked per cell below; the csv module's own (131,072) would raise instead.
 csv.field_size_limit(max(csv.field_size_limit(), 1 << 30))
@@ -237,7 +238,9 @@ def _read_rows(text: str, max_cell: int) -> tuple[list[str], list[tuple[int, lis
 Rows = list[tuple[int, list[str]]]  # (line, cells)
 
 
-def read_csv(text: str, max_rows: int, max_cell: int = MAX_CELL) -> tuple[list[str], Rows]:
+def read_csv(
+    text: str, max_rows: int = MAX_ROWS, max_cell: int = MAX_CELL
+) -> tuple[list[str], Rows]:
     """Header and rows of CSV text, checked for everything but the wells themselves (cheap);
     :class:`CsvImportError` otherwise (413 for more than ``max_rows`` rows)."""
     header, rows = _read_rows(text, max_cell)
@@ -276,7 +279,7 @@ def checked_configs(header: list[str], rows: Rows) -> list[dict]:
     return [well.model_dump(mode="json") for well in check_rows(header, rows)]
 
 
-def csv_to_wells(text: str, max_rows: int, max_cell: int = MAX_CELL) -> list[WellCreate]:
+def csv_to_wells(text: str, max_rows: int = MAX_ROWS, max_cell: int = MAX_CELL) -> list[WellCreate]:
     """Validated wells from CSV text; raises :class:`CsvImportError` listing every bad cell."""
     return check_rows(*read_csv(text, max_rows, max_cell))
 

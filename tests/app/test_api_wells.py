@@ -313,7 +313,19 @@ def test_export_escapes_formulas_and_reimports_every_well_exactly(api_only):
     imported = api_only.post(f"{WELLS}/import", content=text.encode())
     assert imported.status_code == 201, imported.text
     copies = [api_only.get(f"{WELLS}/{i}").json()["config"] for i in imported.json()["ids"]]
-    assert copies == originals
+    for copy, original in zip(copies, originals, strict=True):  # numbers: 12 digits exported
+        assert _same(copy, original), (copy["name"], original["name"])
+
+
+def _same(a, b) -> bool:
+    """Equal texts, lists and keys; numbers to the export's 12 significant digits."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(map(_same, a, b))
+    if isinstance(a, float | int) and isinstance(b, float | int) and not isinstance(a, bool):
+        return a == pytest.approx(b, rel=1e-11, abs=1e-300)
+    return a == b
 
 
 def test_fleet_and_batch_summary_csv_escape_formulas(api_only):
