@@ -209,8 +209,9 @@ def test_no_csv_bytes_give_a_server_error(client, data):
 id_texts = st.one_of(
     st.integers(min_value=-(2**70), max_value=2**70).map(str),
     st.text(alphabet=list("0123456789²³٣１-+ .e_x"), min_size=1, max_size=25),
-    st.sampled_from([str(2**31), str(2**63), str(2**63 - 1), str(2**64), "²", "٣", "1e3", "0x10",
-                     "-1"]),  # fmt: skip
+    st.sampled_from(
+        [str(2**31), str(2**63), str(2**63 - 1), str(2**64), "²", "٣", "1e3", "0x10", "-1"]
+    ),  # fmt: skip
 )
 API_ID_PATHS = (
     "/api/v1/wells/{}", "/api/v1/jobs/{}", "/api/v1/batches/{}", "/api/v1/jobs/{}/result",
