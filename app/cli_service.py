@@ -1,10 +1,16 @@
 """Service commands: ``bds serve`` (migrate, seed, coordinator + web server), ``migrate``,
-``worker`` (the coordinator alone), ``backup`` (online copy of the SQLite file)."""
+``worker`` (the coordinator alone), ``backup`` (online copy of the SQLite file).
+
+``bds serve`` layouts (``BDS_COORDINATOR``, ``BDS_WEB_PROCESSES``): the coordinator in a
+child process beside one or more web processes (default; measured best on 2 cores, see
+docs/performance.md), or as a thread of a single web process.
+"""
 
 from __future__ import annotations
 
 import argparse
 import logging
+import os
 import signal
 import threading
 from pathlib import Path
@@ -17,7 +23,15 @@ def register(subparsers) -> None:
     serve = subparsers.add_parser("serve", help="run the web service (migrates first)")
     serve.add_argument("--host", help="bind address (BDS_HOST, default 127.0.0.1)")
     serve.add_argument("--port", type=int, help="port (BDS_PORT, default 8000)")
-    serve.add_argument("--no-worker", action="store_true", help="do not embed the coordinator")
+    serve.add_argument("--no-worker", action="store_true", help="do not run the coordinator")
+    serve.add_argument(
+        "--web-processes", type=int, help="web server processes (BDS_WEB_PROCESSES, default 1)"
+    )
+    serve.add_argument(
+        "--coordinator",
+        choices=("process", "thread"),
+        help="coordinator in a child process or a thread (BDS_COORDINATOR)",
+    )
     serve.set_defaults(func=serve_command)
 
     migrate = subparsers.add_parser("migrate", help="apply the database migrations")
@@ -25,6 +39,7 @@ def register(subparsers) -> None:
     migrate.set_defaults(func=migrate_command)
 
     worker = subparsers.add_parser("worker", help="run the job coordinator without the web server")
+    worker.add_argument("--parent", type=int, help=argparse.SUPPRESS)  # stop when it is gone
     worker.set_defaults(func=worker_command)
 
     backup = subparsers.add_parser("backup", help="copy the SQLite database safely while running")
@@ -40,6 +55,9 @@ def _settings(args: argparse.Namespace) -> Settings:
         overrides["port"] = args.port
     if getattr(args, "no_worker", False):
         overrides["embed_worker"] = False
+    for name in ("web_processes", "coordinator"):
+        if getattr(args, name, None) is not None:
+            overrides[name] = getattr(args, name)
     return Settings(**overrides)
 
 
@@ -56,11 +74,18 @@ def serve_command(args: argparse.Namespace) -> int:
     import uvicorn
 
     from app.db import make_engine, migrate
+    from app.jobs.supervisor import CoordinatorProcess
     from app.main import create_app
     from app.seed import load_examples
 
     settings = _settings(args)
     check_binding(settings)
+    several = settings.web_processes > 1
+    if several and settings.embed_worker and settings.coordinator == "thread":
+        raise ValueError(
+            f"web_processes = {settings.web_processes} needs coordinator = process (a "
+            "coordinator thread in every web process would compete); or use 1 web process"
+        )
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     migrate(settings.resolved_database_url)
     if settings.load_examples:
@@ -69,14 +94,46 @@ def serve_command(args: argparse.Namespace) -> int:
         engine.dispose()
         if added:
             print(f"loaded {added} example wells")
-    app = create_app(settings)
+    separate = settings.embed_worker and settings.coordinator == "process"
+    child = CoordinatorProcess() if separate else None
     print(f"bds-energy at {settings.base_url}/  (API {settings.base_url}/api/v1/docs)", flush=True)
     # uvicorn turns SIGINT/SIGTERM into a graceful shutdown; the lifespan stops the coordinator.
     # keep-alive longer than clients' pool reuse, so a reused connection is not closed under them
-    uvicorn.run(
-        app, host=settings.host, port=settings.port, log_level="info", timeout_keep_alive=30
-    )
+    server = dict(host=settings.host, port=settings.port, log_level="info", timeout_keep_alive=30)
+    if not several:
+        embed = settings.embed_worker and settings.coordinator == "thread"
+        app = create_app(settings, run_coordinator=embed, coordinator_process=child)
+        uvicorn.run(app, **server)
+        return 0
+    # Several web processes import the app themselves (app.main:web_app) and read their
+    # settings from the environment; this process supervises them and the coordinator.
+    os.environ.update(_environment(args))
+    if child is not None:
+        child.start()
+    try:
+        uvicorn.run("app.main:web_app", factory=True, workers=settings.web_processes, **server)
+    finally:
+        if child is not None:
+            child.stop()
     return 0
+
+
+def _environment(args: argparse.Namespace) -> dict[str, str]:
+    """The command-line overrides as ``BDS_*`` variables, for processes started from here."""
+    names = {
+        "host": "BDS_HOST",
+        "port": "BDS_PORT",
+        "web_processes": "BDS_WEB_PROCESSES",
+        "coordinator": "BDS_COORDINATOR",
+    }
+    env = {
+        var: str(getattr(args, name))
+        for name, var in names.items()
+        if getattr(args, name, None) is not None
+    }
+    if getattr(args, "no_worker", False):
+        env["BDS_EMBED_WORKER"] = "false"
+    return env
 
 
 def worker_command(args: argparse.Namespace) -> int:
@@ -94,7 +151,11 @@ def worker_command(args: argparse.Namespace) -> int:
     coordinator = Coordinator(engine, settings)
     coordinator.start()
     print(f"coordinator {coordinator.owner} running ({settings.executor}, {settings.workers})")
-    stop.wait()
+    # Started by `bds serve`: stop when it is gone (killed without the chance to stop us).
+    while not stop.wait(1.0):
+        if args.parent is not None and os.getppid() != args.parent:
+            print("the parent process is gone; stopping", flush=True)
+            break
     coordinator.stop()
     engine.dispose()
     return 0

@@ -34,7 +34,15 @@ class Settings(BaseSettings):
     cors_origins: list[str] = Field(
         default_factory=list, description="Origins allowed cross-origin (CORS); empty = off"
     )
-    embed_worker: bool = Field(True, description="Run the job coordinator inside `bds serve`")
+    embed_worker: bool = Field(True, description="Run the job coordinator with `bds serve`")
+    coordinator: Literal["process", "thread"] = Field(
+        "process",
+        description="Where `bds serve` runs the coordinator: a child process beside the web "
+        "processes, or a thread of the (single) web process",
+    )
+    web_processes: int = Field(
+        1, ge=1, le=64, description="Web server processes of `bds serve` (> 1: coordinator process)"
+    )
     load_examples: bool = Field(True, description="Load the example wells into an empty database")
 
     # Limits: protect one machine from one request.

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import functools
+from collections.abc import AsyncIterator
 from pathlib import Path
 
 from fastapi import Request
@@ -39,8 +40,14 @@ def make_engine(url: str) -> Engine:
     return engine
 
 
-def get_session(request: Request) -> Iterator[Session]:
-    """FastAPI dependency: one session per request on the app's engine."""
+async def get_session(request: Request) -> AsyncIterator[Session]:
+    """FastAPI dependency: one session per request on the app's engine.
+
+    Async so that opening and closing it cost no hop to the thread pool; the session itself is
+    synchronous. ``async def`` read routes query on the event loop (SQLite reads under WAL
+    never wait for a writer); routes that write are plain ``def`` and run in the thread pool,
+    where waiting on the busy timeout blocks nobody else.
+    """
     with Session(request.app.state.engine) as session:
         yield session
 
@@ -93,11 +100,17 @@ def migrate(url: str, revision: str = "head") -> None:
     command.upgrade(alembic_config(url), revision)
 
 
+@functools.cache
+def head_revision() -> str | None:
+    """The newest migration of this code (read once: the scripts do not change at runtime)."""
+    from alembic.script import ScriptDirectory
+
+    return ScriptDirectory.from_config(alembic_config("sqlite://")).get_current_head()
+
+
 def is_migrated(engine: Engine) -> bool:
     """The database is at the newest migration."""
     from alembic.runtime.migration import MigrationContext
-    from alembic.script import ScriptDirectory
 
-    head = ScriptDirectory.from_config(alembic_config(str(engine.url))).get_current_head()
     with engine.connect() as connection:
-        return MigrationContext.configure(connection).get_current_revision() == head
+        return MigrationContext.configure(connection).get_current_revision() == head_revision()

@@ -19,6 +19,7 @@ from app.api.routes import health
 from app.config import Settings
 from app.db import make_engine
 from app.jobs.coordinator import Coordinator
+from app.jobs.supervisor import CoordinatorProcess
 from app.jobs.tasks import Task
 from app.limits import BodySizeLimit
 
@@ -32,11 +33,14 @@ def create_app(
     *,
     run_coordinator: bool | None = None,
     tasks: Mapping[str, Task] | None = None,
+    coordinator_process: CoordinatorProcess | None = None,
 ) -> FastAPI:
     """The service for ``settings``; the schema must be migrated (``bds migrate``) beforehand.
 
-    ``run_coordinator`` defaults to ``settings.embed_worker``; ``tasks`` replaces the task
-    registry (tests register fakes).
+    ``run_coordinator`` (a coordinator thread in this process) defaults to
+    ``settings.embed_worker``; ``tasks`` replaces the task registry (tests register fakes).
+    ``coordinator_process``, instead, is a coordinator in a child process that the app's
+    lifespan starts and stops (``bds serve`` with ``BDS_COORDINATOR=process``).
     """
     settings = settings or Settings()
     embed = settings.embed_worker if run_coordinator is None else run_coordinator
@@ -65,7 +69,9 @@ def create_app(
     )
     app.state.settings = settings
     app.state.engine = engine
-    app.state.coordinator = Coordinator(engine, settings, tasks=tasks) if embed else None
+    app.state.coordinator = coordinator_process or (
+        Coordinator(engine, settings, tasks=tasks) if embed else None
+    )
     # Outermost last: headers on every answer, CORS preflights before the token check, the
     # token check before any body is read.
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_request_body)
@@ -84,6 +90,12 @@ def create_app(
     app.include_router(api_router, prefix=API_PREFIX)
     _mount_browser(app)
     return app
+
+
+def web_app() -> FastAPI:
+    """A web process without a coordinator, configured from the environment (the factory of
+    ``bds serve``'s web processes when it runs more than one)."""
+    return create_app(Settings(), run_coordinator=False)
 
 
 def _mount_browser(app: FastAPI) -> None:

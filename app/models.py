@@ -1,4 +1,5 @@
-"""SQLModel tables: wells, immutable well snapshots, jobs, results, idempotency records.
+"""SQLModel tables: wells, immutable well snapshots, jobs, results and their payloads,
+idempotency records.
 
 Table models are never request bodies; the API schemas live in :mod:`app.schemas`.
 """
@@ -8,7 +9,7 @@ from __future__ import annotations
 import uuid
 from datetime import UTC, datetime
 
-from sqlalchemy import JSON, Column, ForeignKey, Index, String, UniqueConstraint
+from sqlalchemy import JSON, Column, ForeignKey, Index, String, Text, UniqueConstraint
 from sqlmodel import Field, SQLModel
 
 JOB_STATES = ("queued", "running", "succeeded", "failed", "cancelled")
@@ -63,7 +64,11 @@ class Job(SQLModel, table=True):
     """The durable job record; the coordinator is its only writer once it is queued."""
 
     __tablename__ = "jobs"
-    __table_args__ = (Index("ix_jobs_status_created", "status", "created_at"),)
+    __table_args__ = (
+        Index("ix_jobs_status_created", "status", "created_at"),
+        # a well's latest job (fleet table) and its history, newest first
+        Index("ix_jobs_well_created", "well_id", "created_at"),
+    )
 
     id: str = Field(default_factory=new_job_id, primary_key=True, max_length=32)
     kind: str = Field(index=True, max_length=40)
@@ -97,7 +102,8 @@ class Job(SQLModel, table=True):
 
 
 class Result(SQLModel, table=True):
-    """A finished job's JSON payload plus summary columns for sorting and comparison."""
+    """A finished job's summary columns: everything the fleet, well list, batch and compare
+    views show, so they never decode a payload. The payload is in :class:`ResultPayload`."""
 
     __tablename__ = "results"
     __table_args__ = (UniqueConstraint("job_id", name="uq_results_job_id"),)
@@ -115,13 +121,42 @@ class Result(SQLModel, table=True):
         sa_column=Column(ForeignKey("well_snapshots.id", ondelete="RESTRICT"), nullable=True),
     )
     kind: str = Field(max_length=40)
-    payload: dict = Field(sa_column=Column(JSON, nullable=False))
     loss_percent: float | None = Field(default=None)
     recommended_centre_distance: float | None = Field(default=None)
     centre_distance_move: float | None = Field(default=None)
     yearly_saving: float | None = Field(default=None)
     warnings: list[str] = Field(default_factory=list, sa_column=Column(JSON, nullable=False))
+    # The recommendation's verdict (tighten, loosen, ok, not_worth_visit, infeasible) and the
+    # saving band [currency/yr]; None in payloads from before they existed.
+    status: str | None = Field(default=None, max_length=32)
+    yearly_saving_low: float | None = Field(default=None)
+    yearly_saving_high: float | None = Field(default=None)
+    model_version: str | None = Field(default=None, max_length=32)
+    current_centre_distance: float | None = Field(default=None)
+    # The recommendation's figures without its evaluated points (compare page), if any.
+    recommendation: dict | None = Field(default=None, sa_column=Column(JSON, nullable=True))
     created_at: datetime = Field(default_factory=utcnow)
+
+
+class ResultPayload(SQLModel, table=True):
+    """A result's whole payload as JSON text, read only by the result and chart endpoints.
+
+    Stored as text, written by the worker that made it: the coordinator never encodes it and
+    the result endpoint sends it on without decoding it.
+    """
+
+    __tablename__ = "result_payloads"
+
+    job_id: str = Field(
+        sa_column=Column(
+            String(32),
+            ForeignKey(
+                "results.job_id", ondelete="CASCADE", name="fk_result_payloads_job_id_results"
+            ),
+            primary_key=True,
+        )
+    )
+    payload_json: str = Field(sa_column=Column(Text, nullable=False))
 
 
 class IdempotencyRecord(SQLModel, table=True):

@@ -1,7 +1,8 @@
-"""View data of the browser pages: fleet rows, editor fields, recommendation lookup.
+"""View data of the browser pages: fleet rows, editor fields, compare tables.
 
-Pure functions over table rows and result payloads, so the HTML routes in :mod:`app.pages`
-stay thin. Everything is SI here; the templates and ``static/js`` format it for display.
+Functions over table rows (summary columns, never payloads), so the HTML routes in
+:mod:`app.pages` stay thin. Everything is SI here; the templates and ``static/js`` format it
+for display.
 """
 
 from __future__ import annotations
@@ -11,9 +12,11 @@ import io
 from dataclasses import dataclass, field
 from functools import cache
 
+from sqlalchemy import and_, func
 from sqlmodel import Session, col, select
 
 from app.models import Job, Result, Well
+from app.results import recommendation_of  # noqa: F401  (the pages' import of it)
 from app.schemas import WellConfig
 from bds_model.cards import card_shape_names
 from bds_model.field_tension import belt_section_names
@@ -41,17 +44,6 @@ FLEET_COLUMNS = (
 )  # fmt: skip
 
 
-# ---- recommendation inside a payload ---------------------------------------------------------
-def recommendation_of(payload: dict | None) -> dict | None:
-    """The ``Recommendation.to_dict()`` of a recommend or full_report payload, if any."""
-    if not payload:
-        return None
-    if payload.get("kind") == "recommend":
-        return payload.get("result")
-    section = (payload.get("sections") or {}).get("recommend")
-    return section.get("result") if section else None
-
-
 # ---- fleet table ------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class FleetRow:
@@ -71,6 +63,8 @@ class FleetRow:
     status: str
     job_id: str | None
     warnings: tuple[str, ...] = field(default_factory=tuple)
+    # The latest recommendation's verdict (tighten, loosen, ok, ...), None before it had one.
+    recommendation_status: str | None = None
 
     def csv_values(self) -> list:
         mm = _mm
@@ -86,48 +80,80 @@ def _mm(value: float | None) -> float | None:
     return None if value is None else round(value * 1e3, 3)
 
 
-def _latest_jobs(session: Session, well_ids: list[int]) -> dict[int, Job]:
-    jobs = session.exec(
-        select(Job).where(col(Job.well_id).in_(well_ids)).order_by(col(Job.created_at))
+def _config_value(path: tuple[str, ...], as_float: bool = False):
+    """One value inside the stored configuration, extracted by the database (no decoding)."""
+    value = col(Well.config)[path]
+    return value.as_float() if as_float else value.as_string()
+
+
+def _latest_job_per_well():
+    newest = (
+        select(Job.well_id, func.max(Job.created_at).label("created_at"))
+        .where(col(Job.well_id).is_not(None))
+        .group_by(Job.well_id)
+        .subquery()
     )
-    return {job.well_id: job for job in jobs}
-
-
-def _results(session: Session, job_ids: list[str]) -> dict[str, Result]:
-    if not job_ids:
-        return {}
-    rows = session.exec(select(Result).where(col(Result.job_id).in_(job_ids)))
-    return {r.job_id: r for r in rows}
+    return (
+        select(Job.well_id, Job.id, Job.status)
+        .join(newest, and_(Job.well_id == newest.c.well_id, Job.created_at == newest.c.created_at))
+        .subquery()
+    )
 
 
 def fleet_rows(session: Session) -> list[FleetRow]:
-    """Every well with its latest job's state and latest result's figures."""
-    wells = session.exec(select(Well).order_by(col(Well.id))).all()
-    latest = _latest_jobs(session, [w.id for w in wells])
-    results = _results(session, [w.latest_job_id for w in wells if w.latest_job_id])
-    return [_fleet_row(w, latest.get(w.id), results.get(w.latest_job_id)) for w in wells]
+    """Every well with its latest job's state and latest result's figures.
+
+    One query over the summary columns: its cost does not depend on how large the wells'
+    results are.
+    """
+    latest = _latest_job_per_well()
+    rows = session.exec(
+        select(
+            Well.id,
+            Well.name,
+            Well.field,
+            _config_value(("unit", "designation")),
+            _config_value(("motor", "rated_power"), as_float=True),
+            _config_value(("setting", "centre_distance"), as_float=True),
+            _config_value(("economics", "currency")),
+            latest.c.id,
+            latest.c.status,
+            Result.current_centre_distance,
+            Result.loss_percent,
+            Result.recommended_centre_distance,
+            Result.centre_distance_move,
+            Result.yearly_saving,
+            Result.status,
+            Result.warnings,
+        )  # fmt: skip
+        .outerjoin(latest, latest.c.well_id == Well.id)
+        .outerjoin(Result, col(Result.job_id) == col(Well.latest_job_id))
+        .order_by(col(Well.id))
+    ).all()
+    by_well = {row[0]: row for row in rows}  # a tie on the newest job keeps one of them
+    return [_fleet_row(*row) for row in by_well.values()]
 
 
-def _fleet_row(well: Well, job: Job | None, result: Result | None) -> FleetRow:
-    config = well.config
-    rec = recommendation_of(result.payload if result else None) or {}
-    measured = (config.get("setting") or {}).get("centre_distance")
-    loss = rec.get("current_loss_percent")
+def _fleet_row(
+    well_id, name, field, unit, motor_power, measured, currency, job_id, job_status,
+    current, loss, recommended, move, saving, verdict, warnings,
+) -> FleetRow:  # fmt: skip
     return FleetRow(
-        id=well.id,
-        name=well.name,
-        field=well.field,
-        unit=(config.get("unit") or {}).get("designation", ""),
-        motor_power=(config.get("motor") or {}).get("rated_power", 0.0),
-        current_centre_distance=rec.get("current_centre_distance") or measured,
-        loss_percent=loss if loss is not None else (result.loss_percent if result else None),
-        recommended_centre_distance=rec.get("centre_distance"),
-        move=rec.get("move"),
-        yearly_saving=rec.get("yearly_money_saving"),
-        currency=(config.get("economics") or {}).get("currency", ""),
-        status=job.status if job else "not analysed",
-        job_id=job.id if job else None,
-        warnings=tuple(result.warnings) if result else (),
+        id=well_id,
+        name=name,
+        field=field,
+        unit=unit or "",
+        motor_power=motor_power or 0.0,
+        current_centre_distance=current or measured,
+        loss_percent=loss,
+        recommended_centre_distance=recommended,
+        move=move,
+        yearly_saving=saving,
+        currency=currency or "",
+        status=job_status or "not analysed",
+        job_id=job_id,
+        warnings=tuple(warnings or ()),
+        recommendation_status=verdict,
     )
 
 

@@ -17,6 +17,7 @@ from sqlmodel import Session, col, select
 from app import charts, page_views, paper_views
 from app.api.deps import SessionDep
 from app.models import Job, Result, Well, WellSnapshot
+from app.results import load_payload, recommendation_of
 from app.schemas import WellConfig
 from bds_model import presets
 from bds_model.well import well_summary
@@ -48,13 +49,13 @@ def _not_found(request: Request, detail: str) -> HTMLResponse:
 
 
 @router.get("/", response_class=HTMLResponse)
-def fleet_page(request: Request, session: SessionDep, q: str = "") -> HTMLResponse:
+async def fleet_page(request: Request, session: SessionDep, q: str = "") -> HTMLResponse:
     rows = page_views.fleet_rows(session)
     return _page(request, "fleet.html", title="Fleet", rows=rows, query=q)
 
 
 @router.get("/fleet.csv")
-def fleet_csv(session: SessionDep, q: str = "") -> Response:
+async def fleet_csv(session: SessionDep, q: str = "") -> Response:
     rows = [r for r in page_views.fleet_rows(session) if page_views.matches(r, q)]
     headers = {"Content-Disposition": 'attachment; filename="fleet.csv"'}
     return Response(page_views.fleet_csv(rows), media_type="text/csv", headers=headers)
@@ -79,7 +80,7 @@ def _summary(config: dict):
 
 
 @router.get("/wells/{well_id}", response_class=HTMLResponse)
-def well_page(request: Request, well_id: int, session: SessionDep) -> HTMLResponse:
+async def well_page(request: Request, well_id: int, session: SessionDep) -> HTMLResponse:
     well = session.get(Well, well_id)
     if well is None:
         return _not_found(request, f"well {well_id} does not exist")
@@ -118,7 +119,9 @@ def _compared_jobs(session: Session, jobs: str, wells: str) -> tuple[list[str], 
 
 
 def _compare_columns(session: Session, job_ids: list[str], problems: list[str]) -> list[tuple]:
-    """(result, snapshot, recommendation dict) of each job that has a result."""
+    """(result, snapshot, recommendation figures) of each job that has a result.
+
+    The figures are the result's summary column (the recommendation without its points)."""
     columns = []
     for job_id in job_ids:
         result = session.exec(select(Result).where(Result.job_id == job_id)).first()
@@ -126,12 +129,12 @@ def _compare_columns(session: Session, job_ids: list[str], problems: list[str]) 
             problems.append(f"job {job_id} has no result")
             continue
         snapshot = session.get(WellSnapshot, result.snapshot_id) if result.snapshot_id else None
-        columns.append((result, snapshot, page_views.recommendation_of(result.payload) or {}))
+        columns.append((result, snapshot, result.recommendation or {}))
     return columns
 
 
 @router.get("/compare", response_class=HTMLResponse)
-def compare_page(
+async def compare_page(
     request: Request,
     session: SessionDep,
     jobs: Annotated[str, Query(description="comma-separated job ids")] = "",
@@ -152,6 +155,8 @@ def compare_page(
     )
 
 
+# Routes that decode payloads or run the model stay in the thread pool: the GIL's switch
+# interval then lets the light async routes through meanwhile.
 @router.get("/compare/figure.json")
 def compare_figure(
     session: SessionDep,
@@ -160,12 +165,14 @@ def compare_figure(
     job_ids = [j for j in jobs.split(",") if j][:MAX_COMPARED]
     columns = _compare_columns(session, job_ids, [])
     labels = page_views.compare_labels([(r, s) for r, s, _ in columns])
-    entries = [(label, rec) for label, (_, _, rec) in zip(labels, columns, strict=True)]
+    # the chart draws every evaluated preload: the one read here that decodes payloads
+    recommendations = [recommendation_of(load_payload(session, r.job_id)) for r, _, _ in columns]
+    entries = [(label, rec or {}) for label, rec in zip(labels, recommendations, strict=True)]
     return JSONResponse(charts.compare_preload(entries))
 
 
 @router.get("/fleet/savings.json")
-def fleet_savings(
+async def fleet_savings(
     session: SessionDep,
     wells: Annotated[str, Query(description="comma-separated well ids, in chart order")] = "",
 ) -> JSONResponse:

@@ -228,8 +228,14 @@ class ResultPublic(BaseModel):
     centre_distance_move: float | None = Field(None, description="Recommended move [m]")
     yearly_saving: float | None = Field(None, description="[currency/yr]")
     warnings: list[str]
-    payload: dict[str, Any]
+    recommendation_status: str | None = Field(
+        None, description="tighten, loosen, ok, not_worth_visit or infeasible"
+    )
+    yearly_saving_low: float | None = Field(None, description="[currency/yr]")
+    yearly_saving_high: float | None = Field(None, description="[currency/yr]")
+    model_version: str | None = None
     created_at: datetime
+    payload: dict[str, Any]
 
 
 class BatchCreate(BaseModel):
@@ -267,6 +273,11 @@ class BatchRow(BaseModel):
     centre_distance_move: float | None = Field(None, description="[m]")
     yearly_saving: float | None = Field(None, description="[currency/yr]")
     warnings: list[str] = Field(default_factory=list)
+    recommendation_status: str | None = Field(
+        None, description="tighten, loosen, ok, not_worth_visit or infeasible"
+    )
+    yearly_saving_low: float | None = Field(None, description="[currency/yr]")
+    yearly_saving_high: float | None = Field(None, description="[currency/yr]")
 
 
 class BatchPublic(BaseModel):

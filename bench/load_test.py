@@ -29,6 +29,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import httpx
 import service
 
 # wrk prints its own summary; this script adds one JSON line the bench parses [us].
@@ -64,8 +65,17 @@ def ensure_wrk() -> str:
 
 def wrk(url: str, connections: int, duration: float, script: Path) -> dict:
     """One wrk run (1 thread, ``connections`` open connections); latency figures [ms]."""
-    command = [ensure_wrk(), "-t1", f"-c{connections}", f"-d{duration:g}s", "--timeout", "10s",
-               "-s", str(script), url]  # fmt: skip
+    command = [
+        ensure_wrk(),
+        "-t1",
+        f"-c{connections}",
+        f"-d{duration:g}s",
+        "--timeout",
+        "10s",
+        "-s",
+        str(script),
+        url,
+    ]
     out = subprocess.run(command, capture_output=True, text=True, check=True).stdout
     line = next(x for x in reversed(out.splitlines()) if x.startswith("{"))
     data = json.loads(line)
@@ -77,6 +87,20 @@ def wrk(url: str, connections: int, duration: float, script: Path) -> dict:
         "max": data["max_us"] / 1e3,
         "errors": data["errors"] + data["status_errors"],
     }
+
+
+def drain(base: str, timeout: float = 900.0) -> None:
+    """Wait until the server has worked off what wrk left queued (it answers /healthz fast)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        started = time.perf_counter()
+        try:
+            httpx.get(f"{base}/healthz", timeout=timeout)
+        except httpx.HTTPError:
+            continue
+        if time.perf_counter() - started < 0.05:
+            return
+        time.sleep(0.5)
 
 
 def results_per_job(db: Path, batch_ids: list[str]) -> list[int]:
@@ -100,10 +124,15 @@ def measure_layout(layout: str | None, args, script: Path) -> bool:
             first = service.post_batch(base, wells)
             done = service.wait_batch(base, first)
             wall = time.perf_counter() - started
-            print(f"\n{name}: fill batch of {len(wells)} full reports in {wall:.1f} s "
-                  f"({60 * len(wells) / wall:.0f} wells/min), {done['counts']}", flush=True)  # fmt: skip
-            print("| layout | state | request | connections | requests | req/s | p50 [ms] | "
-                  "p99 [ms] | max [ms] | errors |\n|---|---|---|---|---|---|---|---|---|---|")  # fmt: skip
+            print(
+                f"\n{name}: fill batch of {len(wells)} full reports in {wall:.1f} s "
+                f"({60 * len(wells) / wall:.0f} wells/min), {done['counts']}",
+                flush=True,
+            )
+            print(
+                "| layout | state | request | connections | requests | req/s | p50 [ms] | "
+                "p99 [ms] | max [ms] | errors |\n|---|---|---|---|---|---|---|---|---|---|"
+            )
             batches = [first]
             for state in ("idle", "batch"):
                 if state == "batch":
@@ -114,19 +143,39 @@ def measure_layout(layout: str | None, args, script: Path) -> bool:
                             batches.append(service.post_batch(base, wells))
                         target = path.format(batch=batches[-1])
                         figures = wrk(base + target, connections, args.duration, script)
+                        drain(base)
                         running = state == "idle" or not _finished(base, batches[-1])
-                        shown = path.replace("{batch}", "{id}")
-                        print(f"| {name} | {state if running else 'batch ended'} | GET {shown} | "
-                              f"{connections} | {figures['requests']} | {figures['rate']:.0f} | "
-                              f"{figures['p50']:.1f} | {figures['p99']:.1f} | "
-                              f"{figures['max']:.0f} | {figures['errors']} |", flush=True)  # fmt: skip
+                        print(
+                            _row(
+                                name,
+                                state if running else "batch ended",
+                                path,
+                                connections,
+                                figures,
+                                args.duration,
+                            ),
+                            flush=True,
+                        )
             for batch in batches[1:]:
                 service.wait_batch(base, batch)
         counts = results_per_job(Path(tmp) / "bds.sqlite", batches)
     exactly_once = all(n == 1 for n in counts)
-    print(f"{name}: {len(counts)} succeeded child jobs, each with exactly one result: "
-          f"{exactly_once}")  # fmt: skip
+    print(
+        f"{name}: {len(counts)} succeeded child jobs, each with exactly one result: {exactly_once}"
+    )
     return exactly_once
+
+
+def _row(name, state, path, connections, figures, duration) -> str:
+    shown = path.replace("{batch}", "{id}")
+    if figures["requests"] == 0:  # wrk counts only answers that arrived within the run
+        latency = f"> {duration * 1000:.0f} | > {duration * 1000:.0f} | > {duration * 1000:.0f}"
+    else:
+        latency = f"{figures['p50']:.1f} | {figures['p99']:.1f} | {figures['max']:.0f}"
+    return (
+        f"| {name} | {state} | GET {shown} | {connections} | {figures['requests']} | "
+        f"{figures['rate']:.0f} | {latency} | {figures['errors']} |"
+    )
 
 
 def _finished(base: str, batch_id: str) -> bool:
@@ -135,8 +184,13 @@ def _finished(base: str, batch_id: str) -> bool:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--layout", nargs="+", choices=sorted(service.LAYOUTS), default=[None],
-                        help="server layouts to measure (default: what `bds serve` does)")  # fmt: skip
+    parser.add_argument(
+        "--layout",
+        nargs="+",
+        choices=sorted(service.LAYOUTS),
+        default=[None],
+        help="server layouts to measure (default: what `bds serve` does)",
+    )
     parser.add_argument("--connections", type=int, nargs="+", default=[20, 100])
     parser.add_argument("--duration", type=float, default=5.0, help="per wrk run [s]")
     parser.add_argument("--wells", type=int, default=100, help="wells added and batched")

@@ -107,7 +107,7 @@ def post_batch(base: str, well_ids: list[int], analyses=("full_report",), option
 
 
 def batch_status(base: str, batch_id: str) -> dict:
-    return httpx.get(f"{base}/api/v1/batches/{batch_id}", timeout=60).json()
+    return httpx.get(f"{base}/api/v1/batches/{batch_id}", timeout=900).json()
 
 
 def wait_batch(base: str, batch_id: str, poll: float = 1.0, timeout: float = 7200.0) -> dict:

@@ -28,7 +28,8 @@ from app.config import Settings
 from app.jobs import queue
 from app.jobs.executors import ExecutorHandle, JobCancelled, is_worker_crash, make_executor
 from app.jobs.tasks import TASKS, Task
-from app.models import TERMINAL_STATES, Job, Result, Well, WellSnapshot, utcnow
+from app.models import TERMINAL_STATES, Job, Result, ResultPayload, Well, WellSnapshot, utcnow
+from app.results import StoredPayload, stored_payload
 
 log = logging.getLogger("bds.jobs")
 
@@ -68,6 +69,9 @@ class Coordinator:
         self.executor = executor
         self._in_flight: dict[str, _InFlight] = {}
         self._stop = threading.Event()
+        # Set when a job finishes or stop() is called: the loop steps at once instead of
+        # sleeping out its poll interval while a worker sits idle.
+        self._wake = threading.Event()
         self._thread: threading.Thread | None = None
         self._last_upkeep = float("-inf")
         self.heartbeat = float("-inf")
@@ -86,6 +90,7 @@ class Coordinator:
     def stop(self, grace: float = 5.0) -> None:
         """Stop claiming, let running jobs finish for ``grace`` seconds, re-queue the rest."""
         self._stop.set()
+        self._wake.set()
         if self._thread is not None:
             self._thread.join()
         deadline = time.monotonic() + grace
@@ -106,11 +111,12 @@ class Coordinator:
 
     def _loop(self) -> None:
         while not self._stop.is_set():
+            self._wake.clear()
             try:
                 self.step()
             except Exception:  # keep coordinating; the next step retries
                 log.exception("coordinator step failed")
-            self._stop.wait(self.settings.poll_interval)
+            self._wake.wait(self.settings.poll_interval)
 
     def run_until_idle(self, timeout: float = 60.0) -> None:
         """Step in the calling thread until no job is queued or running (tests)."""
@@ -208,6 +214,7 @@ class Coordinator:
                 task, job_id, snapshot.config, job.options, self.executor.channel
             )
             self._in_flight[job_id] = _InFlight(job_id, future, time.monotonic())
+            future.add_done_callback(lambda _future: self._wake.set())
 
     # ---- finishing ------------------------------------------------------------------------
     def _collect_finished(self, session: Session) -> None:
@@ -297,8 +304,11 @@ class Coordinator:
             error = f"the worker crashed on all {job.attempts} attempts ({type(exc).__name__})"
             self._finish(session, job_id, "failed", error=error)
 
-    def _succeed(self, session: Session, job_id: str, payload) -> None:
-        if not isinstance(payload, dict):
+    def _succeed(self, session: Session, job_id: str, outcome) -> None:
+        """Store a task's outcome: a ``StoredPayload`` from ``run_job`` (or a payload dict)."""
+        if isinstance(outcome, dict):
+            outcome = stored_payload(outcome)
+        if not isinstance(outcome, StoredPayload):
             self._finish(session, job_id, "failed", error="the task returned no payload dict")
             return
         done = session.exec(
@@ -318,23 +328,24 @@ class Coordinator:
             session.rollback()
             return
         job = session.get(Job, job_id)
-        summary = payload.get("summary") or {}
-        session.add(_result_row(job, payload, summary))
-        if job.well_id is not None and job.kind in WELL_SUMMARY_KINDS:
-            self._update_well_summary(session, job, summary)
         try:
+            session.add(_result_row(job, outcome.columns))
+            session.flush()  # the payload row refers to the result row
+            session.add(ResultPayload(job_id=job.id, payload_json=outcome.text))
+            if job.well_id is not None and job.kind in WELL_SUMMARY_KINDS:
+                self._update_well_summary(session, job, outcome.columns)
             session.commit()
         except IntegrityError:  # a result for this job exists already: keep the first
             session.rollback()
             log.warning("duplicate result for job %s ignored", job_id)
 
     @staticmethod
-    def _update_well_summary(session: Session, job: Job, summary: dict) -> None:
+    def _update_well_summary(session: Session, job: Job, columns: dict) -> None:
         well = session.get(Well, job.well_id)
         if well is None:
             return
-        well.loss_percent = summary.get("loss_percent")
-        well.yearly_saving = summary.get("yearly_saving")
+        well.loss_percent = columns["loss_percent"]
+        well.yearly_saving = columns["yearly_saving"]
         well.latest_job_id = job.id
         session.add(well)
 
@@ -397,18 +408,9 @@ def _apply_batch_state(batch: Job, counts: dict[str, int]) -> None:
     batch.finished_at = utcnow()
 
 
-def _result_row(job: Job, payload: dict, summary: dict) -> Result:
+def _result_row(job: Job, columns: dict) -> Result:
     return Result(
-        job_id=job.id,
-        well_id=job.well_id,
-        snapshot_id=job.snapshot_id,
-        kind=job.kind,
-        payload=payload,
-        loss_percent=summary.get("loss_percent"),
-        recommended_centre_distance=summary.get("recommended_centre_distance"),
-        centre_distance_move=summary.get("centre_distance_move"),
-        yearly_saving=summary.get("yearly_saving"),
-        warnings=list(summary.get("warnings") or []),
+        job_id=job.id, well_id=job.well_id, snapshot_id=job.snapshot_id, kind=job.kind, **columns
     )
 
 

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 from app.config import Settings
 from app.jobs.tasks import warm_up
+from app.results import stored_payload
 
 
 class JobCancelled(Exception):
@@ -106,8 +107,12 @@ class DaskChannel:
 REPORT_INTERVAL = 0.2  # [s]
 
 
-def run_job(task: Callable, job_id: str, well_config: dict, options: dict, channel) -> dict:
-    """Run ``task`` for ``job_id``; progress and cancellation go through ``channel``."""
+def run_job(task: Callable, job_id: str, well_config: dict, options: dict, channel):
+    """Run ``task`` for ``job_id``; progress and cancellation go through ``channel``.
+
+    Returns the payload as a ``StoredPayload``: encoding it here, in the worker, keeps the
+    coordinator's process (often the web server's) from spending its time on large payloads.
+    """
     last_report = -math.inf
 
     def progress(fraction: float, message: str = "") -> None:
@@ -123,7 +128,7 @@ def run_job(task: Callable, job_id: str, well_config: dict, options: dict, chann
     progress(0.0, "started")
     payload = task(well_config, options, progress)
     progress(1.0, "finished")
-    return payload
+    return stored_payload(payload) if isinstance(payload, dict) else payload
 
 
 def is_worker_crash(exc: BaseException) -> bool:

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 import bds_model
-from app.schemas import OPTIONS_MODELS, WellConfig, well_to_scenario
+from app.schemas import OPTIONS_MODELS, WellConfig, scenario_of
 from bds_model.recommend import Economics, RecommendationSettings, default_preload_grid
 
 # Motor slip makes the crank turn slower than nominal: simulate a little more than the periods
@@ -78,7 +78,9 @@ def summary(
 
 
 def _scenario(well_config: dict):
-    return well_to_scenario(WellConfig.model_validate(well_config))
+    # cached per configuration: a full report's sections build the same scenario (card mapping,
+    # counterbalance and Fourier fit) once instead of once per section
+    return scenario_of(well_config)
 
 
 def _options(kind: str, options: dict):
@@ -192,7 +194,7 @@ def recommend(well_config: dict, options: dict, progress: Progress) -> dict:
     """The recommended belt tension and how to set it (``bds_model.recommend_centre_distance``)."""
     opts = _options("recommend", options)
     config = WellConfig.model_validate(well_config)
-    scenario = well_to_scenario(config)
+    scenario = scenario_of(config)
     e = config.economics
     recommendation = bds_model.recommend_centre_distance(
         scenario,

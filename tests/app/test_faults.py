@@ -25,7 +25,7 @@ from app.jobs import coordinator as coordinator_module
 from app.jobs import queue
 from app.jobs.coordinator import Coordinator
 from app.jobs.tasks import TASKS
-from app.models import Job, Result, Well
+from app.models import Job, Result, ResultPayload, Well
 from app.schemas import example_wells
 
 CONFIG = example_wells()[0].model_dump(mode="json")
@@ -122,14 +122,14 @@ def test_a_database_locked_by_another_writer_delays_but_loses_nothing(client, se
 
 
 class _DiskFullOnResults:
-    """Session.commit raising SQLite's disk-full error while a Result row is pending."""
+    """Session.commit raising SQLite's disk-full error while a result (payload) row is pending."""
 
     def __init__(self, monkeypatch, times: int):
         self.left = times
         original = coordinator_module.Session.commit
 
         def commit(session):
-            if self.left and any(isinstance(row, Result) for row in session.new):
+            if self.left and any(isinstance(row, Result | ResultPayload) for row in session.new):
                 self.left -= 1
                 raise OperationalError(
                     "INSERT INTO results", {}, sqlite3.OperationalError("database or disk is full")

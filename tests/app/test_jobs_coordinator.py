@@ -12,7 +12,8 @@ from sqlmodel import Session, select
 
 from app.jobs import queue
 from app.jobs.coordinator import Coordinator
-from app.models import Job, Result, Well, utcnow
+from app.models import Job, Result, ResultPayload, Well, utcnow
+from app.results import load_payload
 from app.schemas import example_wells
 
 CONFIG = example_wells()[0].model_dump(mode="json")
@@ -55,9 +56,12 @@ def test_a_job_succeeds_with_its_payload_and_one_result(engine, coordinator):
     coordinator.run_until_idle(timeout=20)
     job = _job(engine, job_id)
     assert (job.status, job.progress, job.attempts) == ("succeeded", 1.0, 1)
-    [result] = _results(engine, job_id)
+    assert len(_results(engine, job_id)) == 1
+    with Session(engine) as session:
+        payload = load_payload(session, job_id)
+        assert len(session.exec(select(ResultPayload)).all()) == 1
     # Σ_{k<n} k² = (n-1) n (2n-1) / 6, exactly (integer arithmetic).
-    assert result.payload["total"] == 999 * 1000 * 1999 // 6
+    assert payload["total"] == 999 * 1000 * 1999 // 6
 
 
 def test_an_exception_fails_the_job_with_a_readable_error_and_no_retry(engine, coordinator):
@@ -133,8 +137,8 @@ def test_a_coordinator_that_lost_its_lease_does_not_record_a_result(engine, sett
 def test_results_job_id_is_unique(engine):
     job_id = _enqueue(engine, "sum_of_squares")
     with Session(engine) as session:
-        session.add(Result(job_id=job_id, kind="x", payload={}))
-        session.add(Result(job_id=job_id, kind="x", payload={}))
+        session.add(Result(job_id=job_id, kind="x"))
+        session.add(Result(job_id=job_id, kind="x"))
         with pytest.raises(IntegrityError):
             session.commit()
 
@@ -162,3 +166,15 @@ def test_a_job_over_its_time_budget_is_stopped_and_failed(engine, settings):
     job = _job(engine, job_id)
     assert (job.status, job.error) == ("failed", "over the 0.3 s budget")
     assert time.monotonic() - started < 5  # stopped long before the task's own 30 s
+
+
+def test_a_finished_job_wakes_the_loop_instead_of_waiting_out_the_poll(engine, settings):
+    coordinator = Coordinator(engine, settings, tasks=fake_tasks.FAKES)
+    coordinator.start(background=False)
+    _enqueue(engine, "slow", {"seconds": 0.5})
+    coordinator.step()  # claims and submits the job
+    [entry] = coordinator._in_flight.values()
+    assert not coordinator._wake.is_set()
+    entry.future.result(timeout=20)
+    assert coordinator._wake.wait(timeout=5)  # the next step runs now, not a poll later
+    coordinator.stop(grace=0)

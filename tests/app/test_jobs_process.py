@@ -14,6 +14,7 @@ from app.jobs import queue
 from app.jobs.coordinator import Coordinator
 from app.jobs.tasks import TASKS
 from app.models import Job, Result, Well
+from app.results import load_payload
 from app.schemas import example_wells
 
 
@@ -46,9 +47,10 @@ def _run(engine, coordinator, kind, options=None, config=None) -> Job:
         return session.get(Job, job_id)
 
 
-def _result(engine, job_id) -> Result:
+def _payload(engine, job_id) -> dict:
     with Session(engine) as session:
-        return session.exec(select(Result).where(Result.job_id == job_id)).one()
+        session.exec(select(Result).where(Result.job_id == job_id)).one()
+        return load_payload(session, job_id)
 
 
 def test_real_simulation_in_a_worker_process_matches_in_process(process_setup):
@@ -58,7 +60,7 @@ def test_real_simulation_in_a_worker_process_matches_in_process(process_setup):
     assert job.status == "succeeded", job.error
     config = example_wells()[0].model_dump(mode="json")
     local = TASKS["simulate"](config, options, lambda fraction, message="": None)
-    remote = _result(engine, job.id).payload
+    remote = _payload(engine, job.id)
     # Same compiled kernel, same inputs; only the last bits may differ (threaded BLAS sums in
     # the card's Fourier fit are not ordered), far below any physical significance.
     assert remote["summary"]["loss_percent"] == pytest.approx(
@@ -71,7 +73,7 @@ def test_a_crashed_worker_is_replaced_and_the_job_retried(process_setup, tmp_pat
     engine, coordinator = process_setup
     job = _run(engine, coordinator, "crashing", {"marker": str(tmp_path / "marker")})
     assert (job.status, job.attempts) == ("succeeded", 2)
-    assert _result(engine, job.id).payload["survived"] is True
+    assert _payload(engine, job.id)["survived"] is True
     # The restarted pool still works.
     assert _run(engine, coordinator, "sum_of_squares", {"n": 10}).status == "succeeded"
 

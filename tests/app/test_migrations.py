@@ -7,9 +7,9 @@ from sqlalchemy import inspect
 from sqlmodel import Session, select
 
 from app.db import alembic_config, make_engine, migrate
-from app.models import Job, Result, Well, WellSnapshot
+from app.models import Job, Result, ResultPayload, Well, WellSnapshot
 
-TABLES = {"wells", "well_snapshots", "jobs", "results", "idempotency_records"}
+TABLES = {"wells", "well_snapshots", "jobs", "results", "result_payloads", "idempotency_records"}
 
 
 def _tables(url: str) -> set[str]:
@@ -44,7 +44,9 @@ def test_round_trip_on_a_populated_database_keeps_constraints(tmp_path):
         job = Job(kind="simulate", snapshot_id=snapshot.id, well_id=well.id)
         session.add(job)
         session.flush()
-        session.add(Result(job_id=job.id, kind="simulate", payload={"x": 1}))
+        session.add(Result(job_id=job.id, kind="simulate"))
+        session.flush()
+        session.add(ResultPayload(job_id=job.id, payload_json='{"x": 1}'))
         session.commit()
     engine.dispose()
 
@@ -84,3 +86,86 @@ def test_sqlite_pragmas_are_set(tmp_path):
         assert read("foreign_keys") == 1
         assert read("busy_timeout") >= 1000
     engine.dispose()
+
+
+def _insert_0001_result(url: str, payload: dict) -> None:
+    """A well, snapshot, job and result as revision 0001 stored them (payload inline)."""
+    import json
+
+    engine = make_engine(url)
+    with engine.begin() as connection:
+        run = connection.exec_driver_sql
+        now = "2026-01-01 00:00:00.000000"
+        run("INSERT INTO wells (id, name, field, tags, config, version, created_at, updated_at) "
+            f"VALUES (1, 'W', '', '[]', '{{}}', 1, '{now}', '{now}')")  # fmt: skip
+        run("INSERT INTO jobs (id, kind, status, well_id, options, progress, message, attempts, "
+            "max_attempts, cancel_requested, created_at) VALUES ('j1', 'full_report', "
+            f"'succeeded', 1, '{{}}', 1.0, '', 1, 3, 0, '{now}')")  # fmt: skip
+        run("INSERT INTO results (job_id, well_id, kind, payload, loss_percent, warnings, "
+            f"created_at) VALUES ('j1', 1, 'full_report', ?, 3.5, '[]', '{now}')",
+            (json.dumps(payload),))  # fmt: skip
+    engine.dispose()
+
+
+def test_upgrade_moves_payloads_and_fills_the_summary_columns_and_downgrade_restores(tmp_path):
+    url = f"sqlite:///{tmp_path / 'old.sqlite'}"
+    migrate(url, "0001")
+    recommendation = {
+        "feasible": True, "current_centre_distance": 1.234, "centre_distance": 1.25,
+        "points": [{"F0": 500.0}, {"F0": 900.0}],
+    }  # fmt: skip
+    payload = {
+        "kind": "full_report",
+        "summary": {"loss_percent": 3.5, "status": "tighten", "yearly_saving_low": 10.0,
+                    "yearly_saving_high": 30.0, "model_version": "2", "warnings": []},
+        "sections": {"recommend": {"kind": "recommend", "result": recommendation}},
+    }  # fmt: skip
+    _insert_0001_result(url, payload)
+
+    migrate(url)
+    engine = make_engine(url)
+    with Session(engine) as session:
+        result = session.exec(select(Result)).one()
+        assert (result.status, result.model_version) == ("tighten", "2")
+        assert (result.yearly_saving_low, result.yearly_saving_high) == (10.0, 30.0)
+        assert result.current_centre_distance == 1.234
+        assert result.loss_percent == 3.5
+        # the recommendation column holds everything but the evaluated points
+        assert result.recommendation == {
+            "feasible": True, "current_centre_distance": 1.234, "centre_distance": 1.25,
+        }  # fmt: skip
+        [stored] = session.exec(select(ResultPayload)).all()
+        assert stored.job_id == "j1"
+        assert json_of(stored.payload_json) == payload
+    engine.dispose()
+
+    command.downgrade(alembic_config(url), "0001")
+    engine = make_engine(url)
+    with engine.connect() as connection:
+        [(text,)] = connection.exec_driver_sql("SELECT payload FROM results").fetchall()
+        assert json_of(text) == payload
+        columns = {c["name"] for c in inspect(engine).get_columns("results")}
+        assert "status" not in columns and "payload" in columns
+    engine.dispose()
+
+
+def test_deleting_a_job_deletes_its_result_and_payload(tmp_path):
+    url = f"sqlite:///{tmp_path / 'cascade.sqlite'}"
+    migrate(url, "0001")
+    _insert_0001_result(url, {"kind": "simulate", "summary": {}})
+    migrate(url)
+    engine = make_engine(url)
+    with engine.begin() as connection:
+        connection.exec_driver_sql("DELETE FROM jobs WHERE id = 'j1'")
+    with engine.connect() as connection:
+        count = lambda table: connection.exec_driver_sql(  # noqa: E731
+            f"SELECT COUNT(*) FROM {table}"
+        ).scalar()
+        assert (count("results"), count("result_payloads")) == (0, 0)
+    engine.dispose()
+
+
+def json_of(text: str):
+    import json
+
+    return json.loads(text)

@@ -15,7 +15,7 @@ from app.api.routes.jobs import get_job
 from app.jobs import queue
 from app.models import Job, Result, Well, WellSnapshot
 from app.problems import Problem, field_error
-from app.schemas import BatchCreate, BatchPublic, BatchRow
+from app.schemas import BatchCreate, BatchPublic
 
 router = APIRouter(prefix="/batches", tags=["batches"])
 
@@ -104,59 +104,62 @@ def _get_batch(session: Session, batch_id: str) -> Job:
     return job
 
 
-def _ranking_key(row: BatchRow):
+def _ranking_key(row: dict):
     # Largest saving first; wells without a figure last, then by loss (largest first).
-    saving = row.yearly_saving
-    loss = row.loss_percent
-    return (saving is None, -(saving or 0.0), loss is None, -(loss or 0.0), row.well_name)
+    saving = row["yearly_saving"]
+    loss = row["loss_percent"]
+    return (saving is None, -(saving or 0.0), loss is None, -(loss or 0.0), row["well_name"])
 
 
-def batch_view(session: Session, batch: Job) -> dict:
+# The batch view's columns: job state, the snapshot's name and the result's summary columns
+# (never the payload, so a finished child costs what a queued one does).
+_ROW_COLUMNS = {
+    "job_id": Job.id, "kind": Job.kind, "status": Job.status, "progress": Job.progress,
+    "error": Job.error, "well_id": WellSnapshot.well_id, "well_name": WellSnapshot.name,
+    "loss_percent": Result.loss_percent,
+    "recommended_centre_distance": Result.recommended_centre_distance,
+    "centre_distance_move": Result.centre_distance_move,
+    "yearly_saving": Result.yearly_saving, "warnings": Result.warnings,
+    "recommendation_status": Result.status, "yearly_saving_low": Result.yearly_saving_low,
+    "yearly_saving_high": Result.yearly_saving_high,
+}  # fmt: skip
+
+
+def _batch_model(session: Session, batch: Job) -> BatchPublic:
     children = session.exec(
-        select(Job, WellSnapshot, Result)
+        select(*_ROW_COLUMNS.values())
         .join(WellSnapshot, col(WellSnapshot.id) == col(Job.snapshot_id))
         .outerjoin(Result, col(Result.job_id) == col(Job.id))
         .where(Job.parent_id == batch.id)
     ).all()
-    rows, counts = [], {}
-    for job, snapshot, result in children:
-        counts[job.status] = counts.get(job.status, 0) + 1
-        figures = {}
-        if result is not None:
-            figures = {
-                "loss_percent": result.loss_percent,
-                "recommended_centre_distance": result.recommended_centre_distance,
-                "centre_distance_move": result.centre_distance_move,
-                "yearly_saving": result.yearly_saving,
-                "warnings": result.warnings,
-            }
-        rows.append(
-            BatchRow(
-                job_id=job.id,
-                well_id=snapshot.well_id,
-                well_name=snapshot.name,
-                kind=job.kind,
-                status=job.status,
-                progress=job.progress,
-                error=job.error,
-                **figures,
-            )  # fmt: skip
-        )
+    rows = [dict(zip(_ROW_COLUMNS, child, strict=True)) for child in children]
+    counts: dict[str, int] = {}
+    for row in rows:
+        counts[row["status"]] = counts.get(row["status"], 0) + 1
+        row["warnings"] = row["warnings"] or []
     rows.sort(key=_ranking_key)
-    return BatchPublic(
-        id=batch.id,
-        status=batch.status,
-        progress=batch.progress,
-        counts=counts,
-        created_at=batch.created_at,
-        finished_at=batch.finished_at,
-        rows=rows,
-    ).model_dump(mode="json")
+    return BatchPublic.model_validate(
+        {
+            "id": batch.id,
+            "status": batch.status,
+            "progress": batch.progress,
+            "counts": counts,
+            "created_at": batch.created_at,
+            "finished_at": batch.finished_at,
+            "rows": rows,
+        }
+    )
+
+
+def batch_view(session: Session, batch: Job) -> dict:
+    return _batch_model(session, batch).model_dump(mode="json")
 
 
 @router.get("/{batch_id}", response_model=BatchPublic, summary="Batch status and summary")
-def read_batch(batch_id: str, session: SessionDep) -> dict:
-    return batch_view(session, _get_batch(session, batch_id))
+async def read_batch(batch_id: str, session: SessionDep) -> Response:
+    # Serialised once, by pydantic; returning the model would validate it a second time.
+    body = _batch_model(session, _get_batch(session, batch_id)).model_dump_json()
+    return Response(body, media_type="application/json")
 
 
 @router.get(
@@ -164,7 +167,7 @@ def read_batch(batch_id: str, session: SessionDep) -> dict:
     response_class=PlainTextResponse,
     summary="Summary table as CSV, ranked by yearly saving",
 )
-def batch_summary_csv(batch_id: str, session: SessionDep) -> Response:
+async def batch_summary_csv(batch_id: str, session: SessionDep) -> Response:
     view = batch_view(session, _get_batch(session, batch_id))
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")

@@ -1,6 +1,8 @@
 """Chart endpoints: Plotly figure JSON (``{data, layout}``) of a finished job's result.
 
-The figures are those of :mod:`app.charts`; the browser fetches them and only draws.
+The figures are those of :mod:`app.charts`; the browser fetches them and only draws. These
+routes decode whole payloads, so they stay plain ``def`` (thread pool): the GIL's switch
+interval lets the light async routes through while one runs.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from app import charts
 from app.api.deps import SessionDep
 from app.api.routes.jobs import get_job, get_result
 from app.problems import Problem
+from app.results import load_payload
 
 router = APIRouter(prefix="/jobs/{job_id}/charts", tags=["charts"])
 
@@ -23,8 +26,9 @@ Span = Literal["all", "last_cycle"]
 @router.get("", summary="Charts available for this job's result (and why others are not)")
 def list_charts(job_id: str, session: SessionDep) -> dict:
     result = get_result(session, get_job(session, job_id))
-    names = charts.available(result.kind, result.payload)
-    missing = charts.missing(result.kind, result.payload)
+    payload = load_payload(session, result.job_id) or {}
+    names = charts.available(result.kind, payload)
+    missing = charts.missing(result.kind, payload)
     return {
         "charts": [{"name": n, "href": f"/api/v1/jobs/{job_id}/charts/{n}"} for n in names],
         "missing": [{"name": n, "reason": reason} for n, reason in missing.items()],
@@ -47,8 +51,9 @@ def read_chart(
         raise Problem(404, f"unknown chart {chart!r}; known: {sorted(charts.CHARTS)}")
     options = {k: v for k, v in (("measure", measure), ("span", span)) if v is not None}
     result = get_result(session, get_job(session, job_id))
+    payload = load_payload(session, result.job_id) or {}
     try:
-        return charts.figure(result.kind, result.payload, chart, **options)
+        return charts.figure(result.kind, payload, chart, **options)
     except charts.ChartOptionError as exc:
         raise Problem(422, str(exc)) from None
     except KeyError:

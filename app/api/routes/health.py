@@ -12,12 +12,12 @@ router = APIRouter(tags=["health"])
 
 
 @router.get("/healthz", summary="The process answers")
-def healthz() -> dict:
+async def healthz() -> dict:
     return {"status": "ok"}
 
 
 @router.get("/readyz", summary="Ready for work: schema at head and a live coordinator")
-def readyz(request: Request) -> JSONResponse:
+async def readyz(request: Request) -> JSONResponse:
     try:
         migrated = is_migrated(request.app.state.engine)
     except SQLAlchemyError:

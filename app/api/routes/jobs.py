@@ -8,7 +8,7 @@ from collections.abc import AsyncIterator
 from typing import Annotated
 
 from fastapi import APIRouter, Query, Request
-from fastapi.responses import StreamingResponse
+from fastapi.responses import Response, StreamingResponse
 from sqlalchemy.engine import Engine
 from sqlmodel import Session, col, select
 
@@ -17,6 +17,7 @@ from app.api.paging import Order, decode_token, encode_token
 from app.jobs import queue
 from app.models import TERMINAL_STATES, Job, Result, WellSnapshot
 from app.problems import Problem
+from app.results import payload_text
 from app.schemas import MAX_ROW_ID, JobPage, JobPublic, ResultPublic
 
 router = APIRouter(prefix="/jobs", tags=["jobs"])
@@ -38,7 +39,7 @@ def get_job(session: Session, job_id: str) -> Job:
 
 
 @router.get("", response_model=JobPage, summary="List jobs, newest first")
-def list_jobs(
+async def list_jobs(
     session: SessionDep,
     status: str | None = None,
     kind: str | None = None,
@@ -74,7 +75,7 @@ def _parse_time(text: str):
 
 
 @router.get("/{job_id}", response_model=JobPublic, summary="Job status")
-def read_job(job_id: str, session: SessionDep) -> dict:
+async def read_job(job_id: str, session: SessionDep) -> dict:
     return job_public(get_job(session, job_id))
 
 
@@ -96,12 +97,18 @@ def get_result(session: Session, job: Job) -> Result:
 
 
 @router.get("/{job_id}/result", response_model=ResultPublic, summary="A finished job's result")
-def read_result(job_id: str, session: SessionDep) -> dict:
+async def read_result(job_id: str, session: SessionDep) -> Response:
     result = get_result(session, get_job(session, job_id))
     snapshot = session.get(WellSnapshot, result.snapshot_id) if result.snapshot_id else None
     data = result.model_dump()
+    data["recommendation_status"] = data.pop("status")
     data["inputs"] = snapshot.config if snapshot else {}
-    return ResultPublic.model_validate(data).model_dump(mode="json")
+    data["payload"] = {}
+    head = ResultPublic.model_validate(data).model_dump_json(exclude={"payload"})
+    # The stored payload text goes out as it is: decoding and re-encoding ~0.6 MB of JSON
+    # would cost more than everything else this endpoint does.
+    text = payload_text(session, result.job_id) or "{}"
+    return Response(f'{head[:-1]},"payload":{text}}}', media_type="application/json")
 
 
 @router.get(

@@ -70,7 +70,7 @@ def _filtered(query, name: str | None, field: str | None, tag: str | None):
 
 
 @router.get("", response_model=WellPage, summary="List wells (paginated)")
-def list_wells(
+async def list_wells(
     session: SessionDep,
     page_size: Annotated[int, Query(ge=1, le=500)] = 50,
     page_token: Annotated[str | None, Query(description="From next_page_token")] = None,
@@ -78,7 +78,7 @@ def list_wells(
     name: Annotated[str | None, Query(description="Name contains (case-insensitive)")] = None,
     field: Annotated[str | None, Query(description="Oil field equals")] = None,
     tag: Annotated[str | None, Query(description="Has this tag")] = None,
-) -> dict:
+) -> Response:
     order = _ORDERS[sort]
     filters = {"name": name, "field": field, "tag": tag}
     query = _filtered(select(Well), name, field, tag)
@@ -91,7 +91,9 @@ def list_wells(
         last = items[-1]
         value = _SORT_VALUES[sort.lstrip("-")](last)
         token = encode_token(order, filters, order.row_key(value, last.id))
-    return {"items": [_public(w) for w in items], "next_page_token": token}
+    page = WellPage.model_validate({"items": items, "next_page_token": token}, from_attributes=True)
+    # Serialised once, by pydantic; returning the model would validate it a second time.
+    return Response(page.model_dump_json(), media_type="application/json")
 
 
 @router.post("", status_code=201, response_model=WellPublic, summary="Create a well")
@@ -121,7 +123,7 @@ def _stored(body: WellCreate) -> dict:
 
 
 @router.get("/template.csv", response_class=PlainTextResponse, summary="CSV import template")
-def csv_template() -> Response:
+async def csv_template() -> Response:
     headers = {"Content-Disposition": 'attachment; filename="wells-template.csv"'}
     return Response(template_csv(), media_type=CSV_MEDIA, headers=headers)
 
@@ -173,7 +175,7 @@ async def import_csv(
 
 
 @router.get("/{well_id}", response_model=WellPublic, summary="One well")
-def read_well(well_id: WellIdPath, session: SessionDep) -> dict:
+async def read_well(well_id: WellIdPath, session: SessionDep) -> dict:
     return _public(get_well(session, well_id))
 
 
