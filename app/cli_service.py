@@ -75,11 +75,13 @@ def serve_command(args: argparse.Namespace) -> int:
 
     from app.db import make_engine, migrate
     from app.jobs.supervisor import CoordinatorProcess
+    from app.jobs.tasks import one_blas_thread
     from app.main import create_app
     from app.seed import load_examples
 
     settings = _settings(args)
     check_binding(settings)
+    one_blas_thread()
     several = settings.web_processes > 1
     if several and settings.embed_worker and settings.coordinator == "thread":
         raise ValueError(
@@ -139,8 +141,10 @@ def _environment(args: argparse.Namespace) -> dict[str, str]:
 def worker_command(args: argparse.Namespace) -> int:
     from app.db import is_migrated, make_engine
     from app.jobs.coordinator import Coordinator
+    from app.jobs.tasks import one_blas_thread
 
     settings = _settings(args)
+    one_blas_thread()  # the inline executor runs tasks in this process
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     engine = make_engine(settings.resolved_database_url)
     if not is_migrated(engine):

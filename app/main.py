@@ -20,7 +20,7 @@ from app.config import Settings
 from app.db import make_engine
 from app.jobs.coordinator import Coordinator
 from app.jobs.supervisor import CoordinatorProcess
-from app.jobs.tasks import Task
+from app.jobs.tasks import Task, one_blas_thread
 from app.limits import BodySizeLimit
 
 API_PREFIX = "/api/v1"
@@ -95,6 +95,7 @@ def create_app(
 def web_app() -> FastAPI:
     """A web process without a coordinator, configured from the environment (the factory of
     ``bds serve``'s web processes when it runs more than one)."""
+    one_blas_thread()  # requests build scenarios (card fits) to validate wells
     return create_app(Settings(), run_coordinator=False)
 
 

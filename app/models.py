@@ -9,7 +9,7 @@ from __future__ import annotations
 import uuid
 from datetime import UTC, datetime
 
-from sqlalchemy import JSON, Column, ForeignKey, Index, String, Text, UniqueConstraint
+from sqlalchemy import JSON, Column, ForeignKey, Index, String, Text, UniqueConstraint, event
 from sqlmodel import Field, SQLModel
 
 JOB_STATES = ("queued", "running", "succeeded", "failed", "cancelled")
@@ -42,6 +42,30 @@ class Well(SQLModel, table=True):
     loss_percent: float | None = Field(default=None, index=True)
     yearly_saving: float | None = Field(default=None, index=True)
     latest_job_id: str | None = Field(default=None, max_length=32)
+    # Copies of the configuration values the fleet table shows (kept in step by
+    # `_copy_fleet_values` on every write), so listing wells never decodes configurations.
+    unit_designation: str | None = Field(default=None, max_length=200)
+    motor_rated_power: float | None = Field(default=None)  # [W]
+    measured_centre_distance: float | None = Field(default=None)  # [m]
+    currency: str | None = Field(default=None, max_length=16)
+
+
+def fleet_values(config: dict) -> dict:
+    """The configuration values copied into the fleet columns of :class:`Well`."""
+    section = lambda name: config.get(name) or {}  # noqa: E731
+    return {
+        "unit_designation": section("unit").get("designation"),
+        "motor_rated_power": section("motor").get("rated_power"),
+        "measured_centre_distance": section("setting").get("centre_distance"),
+        "currency": section("economics").get("currency"),
+    }
+
+
+@event.listens_for(Well, "before_insert")
+@event.listens_for(Well, "before_update")
+def _copy_fleet_values(_mapper, _connection, well: Well) -> None:
+    for name, value in fleet_values(well.config or {}).items():
+        setattr(well, name, value)
 
 
 class WellSnapshot(SQLModel, table=True):

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 from dataclasses import dataclass, field
 from functools import cache
 
-from sqlalchemy import and_, func
+from sqlalchemy import Text, and_, func, type_coerce
 from sqlmodel import Session, col, select
 
 from app.models import Job, Result, Well
@@ -80,12 +81,6 @@ def _mm(value: float | None) -> float | None:
     return None if value is None else round(value * 1e3, 3)
 
 
-def _config_value(path: tuple[str, ...], as_float: bool = False):
-    """One value inside the stored configuration, extracted by the database (no decoding)."""
-    value = col(Well.config)[path]
-    return value.as_float() if as_float else value.as_string()
-
-
 def _latest_job_per_well():
     newest = (
         select(Job.well_id, func.max(Job.created_at).label("created_at"))
@@ -100,60 +95,62 @@ def _latest_job_per_well():
     )
 
 
-def fleet_rows(session: Session) -> list[FleetRow]:
-    """Every well with its latest job's state and latest result's figures.
-
-    One query over the summary columns: its cost does not depend on how large the wells'
-    results are.
-    """
+def _fleet_query():
+    """The fleet table's query: the wells' fleet columns, their latest job and the summary
+    columns of their latest result (never a configuration or a payload)."""
     latest = _latest_job_per_well()
-    rows = session.exec(
-        select(
-            Well.id,
-            Well.name,
-            Well.field,
-            _config_value(("unit", "designation")),
-            _config_value(("motor", "rated_power"), as_float=True),
-            _config_value(("setting", "centre_distance"), as_float=True),
-            _config_value(("economics", "currency")),
-            latest.c.id,
-            latest.c.status,
-            Result.current_centre_distance,
-            Result.loss_percent,
-            Result.recommended_centre_distance,
-            Result.centre_distance_move,
-            Result.yearly_saving,
-            Result.status,
-            Result.warnings,
-        )  # fmt: skip
+    return (
+        select(*_FLEET_COLUMNS.values(), latest.c.id, latest.c.status)
         .outerjoin(latest, latest.c.well_id == Well.id)
         .outerjoin(Result, col(Result.job_id) == col(Well.latest_job_id))
         .order_by(col(Well.id))
-    ).all()
-    by_well = {row[0]: row for row in rows}  # a tie on the newest job keeps one of them
-    return [_fleet_row(*row) for row in by_well.values()]
+    )
 
 
-def _fleet_row(
-    well_id, name, field, unit, motor_power, measured, currency, job_id, job_status,
-    current, loss, recommended, move, saving, verdict, warnings,
-) -> FleetRow:  # fmt: skip
+_FLEET_COLUMNS = {
+    "id": Well.id, "name": Well.name, "field": Well.field, "unit": Well.unit_designation,
+    "motor_power": Well.motor_rated_power, "measured": Well.measured_centre_distance,
+    "currency": Well.currency, "loss_percent": Result.loss_percent,
+    "current": Result.current_centre_distance,
+    "recommended_centre_distance": Result.recommended_centre_distance,
+    "move": Result.centre_distance_move, "yearly_saving": Result.yearly_saving,
+    "recommendation_status": Result.status,
+    "warnings": type_coerce(Result.warnings, Text),  # decoded only when a row is built
+}  # fmt: skip
+_FLEET_QUERY = _fleet_query()  # built once: constructing it costs as much as running it
+
+
+def fleet_records(session: Session) -> tuple[tuple, ...]:
+    """The fleet table's rows as plain values (warnings still JSON text): cheap to fetch,
+    hash and compare, so the fleet page can be rendered once per change of them."""
+    return tuple(tuple(row) for row in session.connection().execute(_FLEET_QUERY))
+
+
+def rows_of(records: tuple[tuple, ...]) -> list[FleetRow]:
+    """Fleet rows of :func:`fleet_records`."""
+    by_well = {record[0]: record for record in records}  # a tie on the newest job: one of them
+    return [_fleet_row(dict(zip(_FLEET_COLUMNS, record, strict=False)), *record[-2:])
+            for record in by_well.values()]  # fmt: skip
+
+
+def fleet_rows(session: Session) -> list[FleetRow]:
+    """Every well with its latest job's state and latest result's figures (one query)."""
+    return rows_of(fleet_records(session))
+
+
+def _fleet_row(values: dict, job_id: str | None, job_status: str | None) -> FleetRow:
+    measured, current = values.pop("measured"), values.pop("current")
+    unit, power, currency = values.pop("unit"), values.pop("motor_power"), values.pop("currency")
+    warnings = values.pop("warnings")
     return FleetRow(
-        id=well_id,
-        name=name,
-        field=field,
+        **values,
         unit=unit or "",
-        motor_power=motor_power or 0.0,
-        current_centre_distance=current or measured,
-        loss_percent=loss,
-        recommended_centre_distance=recommended,
-        move=move,
-        yearly_saving=saving,
+        motor_power=power or 0.0,
         currency=currency or "",
+        current_centre_distance=current or measured,
         status=job_status or "not analysed",
         job_id=job_id,
-        warnings=tuple(warnings or ()),
-        recommendation_status=verdict,
+        warnings=tuple(json.loads(warnings)) if warnings else (),
     )
 
 

@@ -6,6 +6,7 @@ REST API under /api/v1 for everything that changes (save, run, progress, results
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 from typing import Annotated
 
@@ -48,10 +49,18 @@ def _not_found(request: Request, detail: str) -> HTMLResponse:
     return _page(request, "error.html", 404, title="Not found", detail=detail)
 
 
+@functools.lru_cache(maxsize=8)
+def _fleet_html(records: tuple[tuple, ...], query: str) -> str:
+    """The fleet page: a pure function of the fleet's records and the filter text, so it is
+    rendered once per change of the fleet (a hundred rows take ~5 ms of Jinja), not once per
+    request. Anything else the page comes to show must join the arguments."""
+    rows = page_views.rows_of(records)
+    return TEMPLATES.get_template("fleet.html").render(title="Fleet", rows=rows, query=query)
+
+
 @router.get("/", response_class=HTMLResponse)
-async def fleet_page(request: Request, session: SessionDep, q: str = "") -> HTMLResponse:
-    rows = page_views.fleet_rows(session)
-    return _page(request, "fleet.html", title="Fleet", rows=rows, query=q)
+async def fleet_page(session: SessionDep, q: str = "") -> HTMLResponse:
+    return HTMLResponse(_fleet_html(page_views.fleet_records(session), q))
 
 
 @router.get("/fleet.csv")

@@ -24,7 +24,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 from app.config import Settings
-from app.jobs.tasks import warm_up
+from app.jobs.tasks import one_blas_thread, warm_up
 from app.results import stored_payload
 
 
@@ -180,9 +180,11 @@ WORKER_NICENESS = 10
 
 
 def _start_worker() -> None:
-    """Process-pool initializer: lower this worker's priority, then load the kernels."""
+    """Process-pool initializer: lower this worker's priority, one BLAS thread, then load the
+    kernels."""
     if hasattr(os, "nice"):
         os.nice(WORKER_NICENESS)
+    one_blas_thread()
     warm_up()
 
 

@@ -48,7 +48,10 @@ def plain(value: Any) -> Any:
     if isinstance(value, list | tuple):
         return [plain(v) for v in value]
     if isinstance(value, np.ndarray):
-        return plain(value.tolist())
+        # numbers go out as they are unless some are not finite: element-wise only then
+        kind = value.dtype.kind
+        numeric = kind in "biu" or (kind == "f" and bool(np.isfinite(value).all()))
+        return value.tolist() if numeric else plain(value.tolist())
     if isinstance(value, np.generic):
         return plain(value.item())
     if isinstance(value, float) and not math.isfinite(value):
@@ -290,6 +293,20 @@ TASKS: dict[str, Task] = {
     "recommend": recommend,
     "full_report": full_report,
 }
+
+
+def one_blas_thread() -> None:
+    """Run this process's BLAS/LAPACK (card and inertia Fourier fits) on one thread.
+
+    Service processes each do one thing at a time and share the machine's cores with each
+    other; OpenBLAS's own thread pool then only competes with them: one well's card fit took
+    231 ms of CPU (638 ms wall) against 4.9 ms (14 ms) on one thread, on 2 loaded cores.
+    One thread also makes the fits' sums, and so the results, bit-for-bit repeatable.
+    """
+    import scipy.linalg  # noqa: F401  (the BLAS libraries must be loaded to be limited)
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=1, user_api="blas")
 
 
 def warm_up() -> None:

@@ -1,8 +1,9 @@
-"""Result payloads in their own table; recommendation summary columns; jobs by well and time.
+"""Result payloads in their own table; summary columns of results and wells; jobs by well.
 
-Read paths (fleet, well list, batch status, compare) read only the summary columns of
-``results``; the payload moves to ``result_payloads`` (JSON text), read by the result and chart
-endpoints alone. Existing payloads are copied and the new columns filled from them.
+Read paths (fleet, well list, batch status, compare) read only summary columns: the payload
+moves to ``result_payloads`` (JSON text), read by the result and chart endpoints alone, and
+wells get copies of the configuration values the fleet table shows. Existing rows are filled
+from their payloads and configurations.
 
 Revision ID: 0002
 Revises: 0001
@@ -37,6 +38,18 @@ results = sa.table(
     sa.column("payload", sa.JSON),
     *(sa.column(name, type_) for name, type_ in NEW_COLUMNS.items()),
 )
+WELL_COLUMNS = {
+    "unit_designation": sqlmodel.sql.sqltypes.AutoString(length=200),
+    "motor_rated_power": sa.Float(),
+    "measured_centre_distance": sa.Float(),
+    "currency": sqlmodel.sql.sqltypes.AutoString(length=16),
+}
+wells = sa.table(
+    "wells",
+    sa.column("id", sa.Integer),
+    sa.column("config", sa.JSON),
+    *(sa.column(name, type_) for name, type_ in WELL_COLUMNS.items()),
+)
 payloads = sa.table(
     "result_payloads", sa.column("job_id", sa.String), sa.column("payload_json", sa.Text)
 )
@@ -45,6 +58,10 @@ payloads = sa.table(
 def upgrade() -> None:
     with op.batch_alter_table("jobs", schema=None) as batch_op:
         batch_op.create_index("ix_jobs_well_created", ["well_id", "created_at"], unique=False)
+    with op.batch_alter_table("wells", schema=None) as batch_op:
+        for name, type_ in WELL_COLUMNS.items():
+            batch_op.add_column(sa.Column(name, type_, nullable=True))
+    _fill_well_columns()
     with op.batch_alter_table("results", schema=None) as batch_op:
         for name, type_ in NEW_COLUMNS.items():
             batch_op.add_column(sa.Column(name, type_, nullable=True))
@@ -64,6 +81,19 @@ def upgrade() -> None:
             "fk_result_payloads_job_id_results", "results", ["job_id"], ["job_id"],
             ondelete="CASCADE",
         )  # fmt: skip
+
+
+def _fill_well_columns() -> None:
+    bind = op.get_bind()
+    for well_id, config in bind.execute(sa.select(wells.c.id, wells.c.config)).all():
+        section = lambda name, c=config or {}: c.get(name) or {}  # noqa: E731
+        values = {
+            "unit_designation": section("unit").get("designation"),
+            "motor_rated_power": section("motor").get("rated_power"),
+            "measured_centre_distance": section("setting").get("centre_distance"),
+            "currency": section("economics").get("currency"),
+        }
+        bind.execute(wells.update().where(wells.c.id == well_id).values(**values))
 
 
 def _move_payloads() -> None:
@@ -125,5 +155,9 @@ def downgrade() -> None:
         batch_op.alter_column("payload", existing_type=sa.JSON(), nullable=False)
         for name in reversed(NEW_COLUMNS):
             batch_op.drop_column(name)
+    # Not in batch mode: copying `wells` and dropping the old table would set every well_id
+    # referring to it to NULL (ON DELETE SET NULL); SQLite >= 3.35 drops columns in place.
+    for name in reversed(WELL_COLUMNS):
+        op.drop_column("wells", name)
     with op.batch_alter_table("jobs", schema=None) as batch_op:
         batch_op.drop_index("ix_jobs_well_created")

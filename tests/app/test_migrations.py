@@ -96,8 +96,16 @@ def _insert_0001_result(url: str, payload: dict) -> None:
     with engine.begin() as connection:
         run = connection.exec_driver_sql
         now = "2026-01-01 00:00:00.000000"
+        config = json.dumps(
+            {
+                "unit": {"designation": "C-228D-213-86"},
+                "motor": {"rated_power": 30000.0},
+                "setting": {"centre_distance": 1.2},
+                "economics": {"currency": "USD"},
+            }
+        )
         run("INSERT INTO wells (id, name, field, tags, config, version, created_at, updated_at) "
-            f"VALUES (1, 'W', '', '[]', '{{}}', 1, '{now}', '{now}')")  # fmt: skip
+            f"VALUES (1, 'W', '', '[]', ?, 1, '{now}', '{now}')", (config,))  # fmt: skip
         run("INSERT INTO jobs (id, kind, status, well_id, options, progress, message, attempts, "
             "max_attempts, cancel_requested, created_at) VALUES ('j1', 'full_report', "
             f"'succeeded', 1, '{{}}', 1.0, '', 1, 3, 0, '{now}')")  # fmt: skip
@@ -129,7 +137,7 @@ def test_upgrade_moves_payloads_and_fills_the_summary_columns_and_downgrade_rest
         assert (result.status, result.model_version) == ("tighten", "2")
         assert (result.yearly_saving_low, result.yearly_saving_high) == (10.0, 30.0)
         assert result.current_centre_distance == 1.234
-        assert result.loss_percent == 3.5
+        assert (result.loss_percent, result.well_id) == (3.5, 1)
         # the recommendation column holds everything but the evaluated points
         assert result.recommendation == {
             "feasible": True, "current_centre_distance": 1.234, "centre_distance": 1.25,
@@ -137,6 +145,9 @@ def test_upgrade_moves_payloads_and_fills_the_summary_columns_and_downgrade_rest
         [stored] = session.exec(select(ResultPayload)).all()
         assert stored.job_id == "j1"
         assert json_of(stored.payload_json) == payload
+        well = session.get(Well, 1)
+        assert (well.unit_designation, well.motor_rated_power) == ("C-228D-213-86", 30000.0)
+        assert (well.measured_centre_distance, well.currency) == (1.2, "USD")
     engine.dispose()
 
     command.downgrade(alembic_config(url), "0001")
@@ -146,6 +157,10 @@ def test_upgrade_moves_payloads_and_fills_the_summary_columns_and_downgrade_rest
         assert json_of(text) == payload
         columns = {c["name"] for c in inspect(engine).get_columns("results")}
         assert "status" not in columns and "payload" in columns
+        assert "currency" not in {c["name"] for c in inspect(engine).get_columns("wells")}
+        # no row lost its well on the way down
+        [(well_id,)] = connection.exec_driver_sql("SELECT well_id FROM jobs").fetchall()
+        assert well_id == 1
     engine.dispose()
 
 

@@ -59,9 +59,7 @@ def test_listing_views_never_decode_a_payload(client, engine):
     _break_payloads(engine)
     for path in views:
         response = client.get(path)
-        assert response.status_code == 200, path
-        if path != "/":  # the fleet page sets a fresh CSRF token in its markup
-            assert response.text == before[path], path
+        assert (response.status_code, response.text) == (200, before[path]), path
     fleet = client.get("/").text
     assert f"{rec['move'] * 1000:,.1f}" in fleet  # the move in mm, from the summary column
     assert f"{rec['current_loss_percent']:,.2f}" in fleet

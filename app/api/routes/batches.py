@@ -10,6 +10,7 @@ from fastapi.responses import PlainTextResponse
 from sqlmodel import Session, col, select
 
 from app.api.deps import IdempotencyKey, SessionDep, SettingsDep, body_hash, idempotent
+from app.api.raw_json import json_response
 from app.api.routes.analyses import model_errors, validated_options
 from app.api.routes.jobs import get_job
 from app.jobs import queue
@@ -125,13 +126,16 @@ _ROW_COLUMNS = {
 }  # fmt: skip
 
 
+_CHILDREN = (
+    select(*_ROW_COLUMNS.values())
+    .join(WellSnapshot, col(WellSnapshot.id) == col(Job.snapshot_id))
+    .outerjoin(Result, col(Result.job_id) == col(Job.id))
+)
+
+
 def _batch_model(session: Session, batch: Job) -> BatchPublic:
-    children = session.exec(
-        select(*_ROW_COLUMNS.values())
-        .join(WellSnapshot, col(WellSnapshot.id) == col(Job.snapshot_id))
-        .outerjoin(Result, col(Result.job_id) == col(Job.id))
-        .where(Job.parent_id == batch.id)
-    ).all()
+    # Core rows (no ORM bookkeeping): a batch has up to BDS_MAX_BATCH_SIZE children
+    children = session.connection().execute(_CHILDREN.where(Job.parent_id == batch.id)).all()
     rows = [dict(zip(_ROW_COLUMNS, child, strict=True)) for child in children]
     counts: dict[str, int] = {}
     for row in rows:
@@ -158,8 +162,7 @@ def batch_view(session: Session, batch: Job) -> dict:
 @router.get("/{batch_id}", response_model=BatchPublic, summary="Batch status and summary")
 async def read_batch(batch_id: str, session: SessionDep) -> Response:
     # Serialised once, by pydantic; returning the model would validate it a second time.
-    body = _batch_model(session, _get_batch(session, batch_id)).model_dump_json()
-    return Response(body, media_type="application/json")
+    return json_response(_batch_model(session, _get_batch(session, batch_id)).model_dump_json())
 
 
 @router.get(

@@ -14,6 +14,7 @@ from sqlmodel import Session, col, select
 
 from app.api.deps import SessionDep
 from app.api.paging import Order, decode_token, encode_token
+from app.api.raw_json import json_response, with_member
 from app.jobs import queue
 from app.models import TERMINAL_STATES, Job, Result, WellSnapshot
 from app.problems import Problem
@@ -105,10 +106,8 @@ async def read_result(job_id: str, session: SessionDep) -> Response:
     data["inputs"] = snapshot.config if snapshot else {}
     data["payload"] = {}
     head = ResultPublic.model_validate(data).model_dump_json(exclude={"payload"})
-    # The stored payload text goes out as it is: decoding and re-encoding ~0.6 MB of JSON
-    # would cost more than everything else this endpoint does.
     text = payload_text(session, result.job_id) or "{}"
-    return Response(f'{head[:-1]},"payload":{text}}}', media_type="application/json")
+    return json_response(with_member(head, "payload", text))
 
 
 @router.get(

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import json
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Body, Query, Request, Response
 from fastapi.responses import PlainTextResponse
 from pydantic import ValidationError
+from sqlalchemy import Text, type_coerce
 from sqlmodel import Session, String, cast, col, select
 
 from app.api.deps import (
@@ -18,6 +20,7 @@ from app.api.deps import (
     idempotent,
 )
 from app.api.paging import Order, decode_token, encode_token
+from app.api.raw_json import json_response, with_member
 from app.csv_io import CsvImportError, csv_to_wells, template_csv, wells_to_csv
 from app.models import Well, utcnow
 from app.problems import Problem, validation_errors
@@ -81,7 +84,7 @@ async def list_wells(
 ) -> Response:
     order = _ORDERS[sort]
     filters = {"name": name, "field": field, "tag": tag}
-    query = _filtered(select(Well), name, field, tag)
+    query = _filtered(select(*_LISTED), name, field, tag)
     if page_token:
         query = query.where(order.after(*decode_token(page_token, order, filters)))
     rows = session.exec(query.order_by(*order.order_by()).limit(page_size + 1)).all()
@@ -91,9 +94,20 @@ async def list_wells(
         last = items[-1]
         value = _SORT_VALUES[sort.lstrip("-")](last)
         token = encode_token(order, filters, order.row_key(value, last.id))
-    page = WellPage.model_validate({"items": items, "next_page_token": token}, from_attributes=True)
-    # Serialised once, by pydantic; returning the model would validate it a second time.
-    return Response(page.model_dump_json(), media_type="application/json")
+    listed = ",".join(_public_json(row) for row in items)
+    return json_response(f'{{"items":[{listed}],"next_page_token":{json.dumps(token)}}}')
+
+
+# The list reads every WellPublic column and the configuration as its stored JSON text.
+_LISTED = (*(getattr(Well, name) for name in WellPublic.model_fields if name != "config"),
+           type_coerce(Well.config, Text).label("config_json"))  # fmt: skip
+
+
+def _public_json(row) -> str:
+    fields = {**row._mapping, "config": {}}
+    config = fields.pop("config_json")
+    head = WellPublic.model_validate(fields).model_dump_json(exclude={"config"})
+    return with_member(head, "config", config)
 
 
 @router.post("", status_code=201, response_model=WellPublic, summary="Create a well")
