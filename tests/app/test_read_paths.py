@@ -78,3 +78,18 @@ def test_the_result_endpoint_sends_the_stored_payload_unchanged(client, engine):
     assert result["yearly_saving"] == result["payload"]["summary"]["yearly_saving"]
     # before the recommendation gives a verdict (issue 11), the summary has none
     assert result["recommendation_status"] == result["payload"]["summary"].get("status")
+
+
+def test_the_fleet_page_follows_every_change_of_its_rows(api_only):
+    well = api_only.post("/api/v1/wells", json=well_body("Before-rename")).json()
+    assert "Before-rename" in api_only.get("/").text
+    csrf = {"X-CSRF-Token": api_only.cookies["bds_csrf"]}  # the page set the cookie
+    renamed = api_only.patch(
+        f"/api/v1/wells/{well['id']}", json={"name": "After-rename"}, headers=csrf
+    )
+    assert renamed.status_code == 200, renamed.text
+    page = api_only.get("/").text
+    assert "After-rename" in page and "Before-rename" not in page
+    body = {"kind": "simulate"}
+    api_only.post(f"/api/v1/wells/{well['id']}/analyses", json=body, headers=csrf)
+    assert 'data-status="queued"' in api_only.get("/").text  # its latest job, now queued
