@@ -43,10 +43,12 @@ def make_engine(url: str) -> Engine:
 async def get_session(request: Request) -> AsyncIterator[Session]:
     """FastAPI dependency: one session per request on the app's engine.
 
-    Async so that opening and closing it cost no hop to the thread pool; the session itself is
-    synchronous. ``async def`` read routes query on the event loop (SQLite reads under WAL
-    never wait for a writer); routes that write are plain ``def`` and run in the thread pool,
-    where waiting on the busy timeout blocks nobody else.
+    Async, so opening and closing it cost no hop to the thread pool. The routes themselves are
+    plain ``def`` and run in the pool: SQLite releases the GIL while it reads, so the event
+    loop keeps serving sockets meanwhile, and a writer waiting on the busy timeout blocks no
+    one. Measured on 2 shared cores (docs/performance.md), this beat routes on the event loop
+    (no hop at all) by 1.5-3x in requests per second and p99 at 20 connections, at the same
+    CPU time per request.
     """
     with Session(request.app.state.engine) as session:
         yield session

@@ -59,12 +59,12 @@ def _fleet_html(records: tuple[tuple, ...], query: str) -> str:
 
 
 @router.get("/", response_class=HTMLResponse)
-async def fleet_page(session: SessionDep, q: str = "") -> HTMLResponse:
+def fleet_page(session: SessionDep, q: str = "") -> HTMLResponse:
     return HTMLResponse(_fleet_html(page_views.fleet_records(session), q))
 
 
 @router.get("/fleet.csv")
-async def fleet_csv(session: SessionDep, q: str = "") -> Response:
+def fleet_csv(session: SessionDep, q: str = "") -> Response:
     rows = [r for r in page_views.fleet_rows(session) if page_views.matches(r, q)]
     headers = {"Content-Disposition": 'attachment; filename="fleet.csv"'}
     return Response(page_views.fleet_csv(rows), media_type="text/csv", headers=headers)
@@ -89,7 +89,7 @@ def _summary(config: dict):
 
 
 @router.get("/wells/{well_id}", response_class=HTMLResponse)
-async def well_page(request: Request, well_id: int, session: SessionDep) -> HTMLResponse:
+def well_page(request: Request, well_id: int, session: SessionDep) -> HTMLResponse:
     well = session.get(Well, well_id)
     if well is None:
         return _not_found(request, f"well {well_id} does not exist")
@@ -143,7 +143,7 @@ def _compare_columns(session: Session, job_ids: list[str], problems: list[str]) 
 
 
 @router.get("/compare", response_class=HTMLResponse)
-async def compare_page(
+def compare_page(
     request: Request,
     session: SessionDep,
     jobs: Annotated[str, Query(description="comma-separated job ids")] = "",
@@ -164,8 +164,6 @@ async def compare_page(
     )
 
 
-# Routes that decode payloads or run the model stay in the thread pool: the GIL's switch
-# interval then lets the light async routes through meanwhile.
 @router.get("/compare/figure.json")
 def compare_figure(
     session: SessionDep,
@@ -181,7 +179,7 @@ def compare_figure(
 
 
 @router.get("/fleet/savings.json")
-async def fleet_savings(
+def fleet_savings(
     session: SessionDep,
     wells: Annotated[str, Query(description="comma-separated well ids, in chart order")] = "",
 ) -> JSONResponse:

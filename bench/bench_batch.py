@@ -64,8 +64,10 @@ def run(args) -> None:
             timed_batch(base, server.pid, wells[:4])  # workers started and warm
             print(f"# Batches of full reports, {args.executor} executor, {args.workers} workers, "
                   f"layout {args.layout or 'default'}\n")  # fmt: skip
-            print("| wells | runs | wall min [s] | wall median [s] | wells/min (best, median) "
-                  "| s/well (best, median) | CPU s/well (min, median) | succeeded |")
+            print(
+                "| wells | runs | wall min [s] | wall median [s] | wells/min (best, median) "
+                "| s/well (best, median) | CPU s/well (min, median) | succeeded |"
+            )
             print("|---|---|---|---|---|---|---|---|")
             for n in args.wells:
                 runs = [timed_batch(base, server.pid, wells[:n]) for _ in range(args.runs)]

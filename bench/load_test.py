@@ -90,17 +90,19 @@ def wrk(url: str, connections: int, duration: float, script: Path) -> dict:
 
 
 def drain(base: str, timeout: float = 900.0) -> None:
-    """Wait until the server has worked off what wrk left queued (it answers /healthz fast)."""
+    """Wait until the server has worked off what wrk left queued: /healthz answers quickly
+    (within 0.2 s, well above its cost but far below a backlog's wait)."""
     deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        started = time.perf_counter()
-        try:
-            httpx.get(f"{base}/healthz", timeout=timeout)
-        except httpx.HTTPError:
-            continue
-        if time.perf_counter() - started < 0.05:
-            return
-        time.sleep(0.5)
+    with httpx.Client(base_url=base, timeout=timeout) as http:
+        while time.monotonic() < deadline:
+            started = time.perf_counter()
+            try:
+                http.get("/healthz")
+            except httpx.HTTPError:
+                continue
+            if time.perf_counter() - started < 0.2:
+                return
+            time.sleep(0.5)
 
 
 def results_per_job(db: Path, batch_ids: list[str]) -> list[int]:

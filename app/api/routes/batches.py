@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import csv
+import functools
 import io
+import json
 
 from fastapi import APIRouter, Request, Response
 from fastapi.responses import PlainTextResponse
+from sqlalchemy import Text, type_coerce
 from sqlmodel import Session, col, select
 
 from app.api.deps import IdempotencyKey, SessionDep, SettingsDep, body_hash, idempotent
@@ -120,12 +123,11 @@ _ROW_COLUMNS = {
     "loss_percent": Result.loss_percent,
     "recommended_centre_distance": Result.recommended_centre_distance,
     "centre_distance_move": Result.centre_distance_move,
-    "yearly_saving": Result.yearly_saving, "warnings": Result.warnings,
+    "yearly_saving": Result.yearly_saving,
+    "warnings": type_coerce(Result.warnings, Text),  # decoded only when the view is built
     "recommendation_status": Result.status, "yearly_saving_low": Result.yearly_saving_low,
     "yearly_saving_high": Result.yearly_saving_high,
 }  # fmt: skip
-
-
 _CHILDREN = (
     select(*_ROW_COLUMNS.values())
     .join(WellSnapshot, col(WellSnapshot.id) == col(Job.snapshot_id))
@@ -133,36 +135,51 @@ _CHILDREN = (
 )
 
 
-def _batch_model(session: Session, batch: Job) -> BatchPublic:
-    # Core rows (no ORM bookkeeping): a batch has up to BDS_MAX_BATCH_SIZE children
-    children = session.connection().execute(_CHILDREN.where(Job.parent_id == batch.id)).all()
+def _batch_records(session: Session, batch: Job) -> tuple:
+    """The batch's state and its children's rows as plain values: cheap to fetch and compare.
+
+    Core rows (no ORM bookkeeping): a batch has up to BDS_MAX_BATCH_SIZE children.
+    """
+    head = (batch.id, batch.status, batch.progress, batch.created_at, batch.finished_at)
+    children = session.connection().execute(_CHILDREN.where(Job.parent_id == batch.id))
+    return head, tuple(tuple(child) for child in children)
+
+
+def _batch_model(records: tuple) -> BatchPublic:
+    (batch_id, status, progress, created_at, finished_at), children = records
     rows = [dict(zip(_ROW_COLUMNS, child, strict=True)) for child in children]
     counts: dict[str, int] = {}
     for row in rows:
         counts[row["status"]] = counts.get(row["status"], 0) + 1
-        row["warnings"] = row["warnings"] or []
+        row["warnings"] = json.loads(row["warnings"]) if row["warnings"] else []
     rows.sort(key=_ranking_key)
     return BatchPublic.model_validate(
         {
-            "id": batch.id,
-            "status": batch.status,
-            "progress": batch.progress,
+            "id": batch_id,
+            "status": status,
+            "progress": progress,
             "counts": counts,
-            "created_at": batch.created_at,
-            "finished_at": batch.finished_at,
+            "created_at": created_at,
+            "finished_at": finished_at,
             "rows": rows,
         }
     )
 
 
+@functools.lru_cache(maxsize=16)
+def _batch_json(records: tuple) -> str:
+    """A batch's JSON: a pure function of its records, so the clients polling it between two
+    changes of the batch get it without it being built again."""
+    return _batch_model(records).model_dump_json()
+
+
 def batch_view(session: Session, batch: Job) -> dict:
-    return _batch_model(session, batch).model_dump(mode="json")
+    return _batch_model(_batch_records(session, batch)).model_dump(mode="json")
 
 
 @router.get("/{batch_id}", response_model=BatchPublic, summary="Batch status and summary")
-async def read_batch(batch_id: str, session: SessionDep) -> Response:
-    # Serialised once, by pydantic; returning the model would validate it a second time.
-    return json_response(_batch_model(session, _get_batch(session, batch_id)).model_dump_json())
+def read_batch(batch_id: str, session: SessionDep) -> Response:
+    return json_response(_batch_json(_batch_records(session, _get_batch(session, batch_id))))
 
 
 @router.get(
@@ -170,7 +187,7 @@ async def read_batch(batch_id: str, session: SessionDep) -> Response:
     response_class=PlainTextResponse,
     summary="Summary table as CSV, ranked by yearly saving",
 )
-async def batch_summary_csv(batch_id: str, session: SessionDep) -> Response:
+def batch_summary_csv(batch_id: str, session: SessionDep) -> Response:
     view = batch_view(session, _get_batch(session, batch_id))
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")

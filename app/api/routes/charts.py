@@ -1,8 +1,6 @@
 """Chart endpoints: Plotly figure JSON (``{data, layout}``) of a finished job's result.
 
-The figures are those of :mod:`app.charts`; the browser fetches them and only draws. These
-routes decode whole payloads, so they stay plain ``def`` (thread pool): the GIL's switch
-interval lets the light async routes through while one runs.
+The figures are those of :mod:`app.charts`; the browser fetches them and only draws.
 """
 
 from __future__ import annotations

@@ -17,7 +17,7 @@ async def healthz() -> dict:
 
 
 @router.get("/readyz", summary="Ready for work: schema at head and a live coordinator")
-async def readyz(request: Request) -> JSONResponse:
+def readyz(request: Request) -> JSONResponse:
     try:
         migrated = is_migrated(request.app.state.engine)
     except SQLAlchemyError:

@@ -40,7 +40,7 @@ def get_job(session: Session, job_id: str) -> Job:
 
 
 @router.get("", response_model=JobPage, summary="List jobs, newest first")
-async def list_jobs(
+def list_jobs(
     session: SessionDep,
     status: str | None = None,
     kind: str | None = None,
@@ -76,7 +76,7 @@ def _parse_time(text: str):
 
 
 @router.get("/{job_id}", response_model=JobPublic, summary="Job status")
-async def read_job(job_id: str, session: SessionDep) -> dict:
+def read_job(job_id: str, session: SessionDep) -> dict:
     return job_public(get_job(session, job_id))
 
 
@@ -98,7 +98,7 @@ def get_result(session: Session, job: Job) -> Result:
 
 
 @router.get("/{job_id}/result", response_model=ResultPublic, summary="A finished job's result")
-async def read_result(job_id: str, session: SessionDep) -> Response:
+def read_result(job_id: str, session: SessionDep) -> Response:
     result = get_result(session, get_job(session, job_id))
     snapshot = session.get(WellSnapshot, result.snapshot_id) if result.snapshot_id else None
     data = result.model_dump()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 from typing import Annotated, Any
 
@@ -73,7 +74,7 @@ def _filtered(query, name: str | None, field: str | None, tag: str | None):
 
 
 @router.get("", response_model=WellPage, summary="List wells (paginated)")
-async def list_wells(
+def list_wells(
     session: SessionDep,
     page_size: Annotated[int, Query(ge=1, le=500)] = 50,
     page_token: Annotated[str | None, Query(description="From next_page_token")] = None,
@@ -94,18 +95,30 @@ async def list_wells(
         last = items[-1]
         value = _SORT_VALUES[sort.lstrip("-")](last)
         token = encode_token(order, filters, order.row_key(value, last.id))
-    listed = ",".join(_public_json(row) for row in items)
-    return json_response(f'{{"items":[{listed}],"next_page_token":{json.dumps(token)}}}')
+    return json_response(_well_page_json(tuple(map(_frozen, items)), token))
 
 
 # The list reads every WellPublic column and the configuration as its stored JSON text.
-_LISTED = (*(getattr(Well, name) for name in WellPublic.model_fields if name != "config"),
+_LISTED_FIELDS = tuple(name for name in WellPublic.model_fields if name != "config")
+_LISTED = (*(getattr(Well, name) for name in _LISTED_FIELDS),
            type_coerce(Well.config, Text).label("config_json"))  # fmt: skip
 
 
-def _public_json(row) -> str:
-    fields = {**row._mapping, "config": {}}
-    config = fields.pop("config_json")
+def _frozen(row) -> tuple:
+    return tuple(tuple(value) if isinstance(value, list) else value for value in row)  # tags
+
+
+@functools.lru_cache(maxsize=16)
+def _well_page_json(items: tuple[tuple, ...], token: str | None) -> str:
+    """A page of wells: a pure function of its rows, so repeated listings between two changes
+    of those wells are not built again."""
+    listed = ",".join(_public_json(item) for item in items)
+    return f'{{"items":[{listed}],"next_page_token":{json.dumps(token)}}}'
+
+
+def _public_json(item: tuple) -> str:
+    *values, config = item
+    fields = {**dict(zip(_LISTED_FIELDS, values, strict=True)), "config": {}}
     head = WellPublic.model_validate(fields).model_dump_json(exclude={"config"})
     return with_member(head, "config", config)
 
@@ -189,7 +202,7 @@ async def import_csv(
 
 
 @router.get("/{well_id}", response_model=WellPublic, summary="One well")
-async def read_well(well_id: WellIdPath, session: SessionDep) -> dict:
+def read_well(well_id: WellIdPath, session: SessionDep) -> dict:
     return _public(get_well(session, well_id))
 
 
