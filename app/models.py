@@ -9,11 +9,27 @@ from __future__ import annotations
 import uuid
 from datetime import UTC, datetime
 
-from sqlalchemy import JSON, Column, ForeignKey, Index, String, Text, UniqueConstraint, event
+from sqlalchemy import (
+    JSON,
+    Column,
+    ForeignKey,
+    Index,
+    String,
+    Text,
+    UniqueConstraint,
+    cast,
+    event,
+)
 from sqlmodel import Field, SQLModel
 
 JOB_STATES = ("queued", "running", "succeeded", "failed", "cancelled")
 TERMINAL_STATES = frozenset({"succeeded", "failed", "cancelled"})
+
+
+def json_text(column):
+    """A JSON column read as its stored text, undecoded (a CAST, not only a type change:
+    drivers such as psycopg decode JSON themselves otherwise)."""
+    return cast(column, Text)
 
 
 def utcnow() -> datetime:

@@ -13,10 +13,10 @@ import json
 from dataclasses import dataclass, field
 from functools import cache
 
-from sqlalchemy import Text, and_, func, type_coerce
+from sqlalchemy import and_, func
 from sqlmodel import Session, col, select
 
-from app.models import Job, Result, Well
+from app.models import Job, Result, Well, json_text
 from app.results import recommendation_of  # noqa: F401  (the pages' import of it)
 from app.schemas import WellConfig
 from bds_model.cards import card_shape_names
@@ -115,7 +115,7 @@ _FLEET_COLUMNS = {
     "recommended_centre_distance": Result.recommended_centre_distance,
     "move": Result.centre_distance_move, "yearly_saving": Result.yearly_saving,
     "recommendation_status": Result.status,
-    "warnings": type_coerce(Result.warnings, Text),  # decoded only when a row is built
+    "warnings": json_text(Result.warnings),  # decoded only when a row is built
 }  # fmt: skip
 _FLEET_QUERY = _fleet_query()  # built once: constructing it costs as much as running it
 

@@ -90,6 +90,9 @@ def test_the_fleet_page_follows_every_change_of_its_rows(api_only):
     assert renamed.status_code == 200, renamed.text
     page = api_only.get("/").text
     assert "After-rename" in page and "Before-rename" not in page
+    euros = {"economics": {"currency": "EUR"}}
+    api_only.patch(f"/api/v1/wells/{well['id']}", json=euros, headers=csrf)
+    assert 'data-currency="EUR"' in api_only.get("/").text  # the well's fleet columns follow
     body = {"kind": "simulate"}
     api_only.post(f"/api/v1/wells/{well['id']}/analyses", json=body, headers=csrf)
     assert 'data-status="queued"' in api_only.get("/").text  # its latest job, now queued

@@ -9,7 +9,6 @@ import json
 
 from fastapi import APIRouter, Request, Response
 from fastapi.responses import PlainTextResponse
-from sqlalchemy import Text, type_coerce
 from sqlmodel import Session, col, select
 
 from app.api.deps import IdempotencyKey, SessionDep, SettingsDep, body_hash, idempotent
@@ -17,7 +16,7 @@ from app.api.raw_json import json_response
 from app.api.routes.analyses import model_errors, validated_options
 from app.api.routes.jobs import get_job
 from app.jobs import queue
-from app.models import Job, Result, Well, WellSnapshot
+from app.models import Job, Result, Well, WellSnapshot, json_text
 from app.problems import Problem, field_error
 from app.schemas import BatchCreate, BatchPublic
 
@@ -124,7 +123,7 @@ _ROW_COLUMNS = {
     "recommended_centre_distance": Result.recommended_centre_distance,
     "centre_distance_move": Result.centre_distance_move,
     "yearly_saving": Result.yearly_saving,
-    "warnings": type_coerce(Result.warnings, Text),  # decoded only when the view is built
+    "warnings": json_text(Result.warnings),  # decoded only when the view is built
     "recommendation_status": Result.status, "yearly_saving_low": Result.yearly_saving_low,
     "yearly_saving_high": Result.yearly_saving_high,
 }  # fmt: skip

@@ -9,7 +9,6 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Body, Query, Request, Response
 from fastapi.responses import PlainTextResponse
 from pydantic import ValidationError
-from sqlalchemy import Text, type_coerce
 from sqlmodel import Session, String, cast, col, select
 
 from app.api.deps import (
@@ -23,7 +22,7 @@ from app.api.deps import (
 from app.api.paging import Order, decode_token, encode_token
 from app.api.raw_json import json_response, with_member
 from app.csv_io import CsvImportError, csv_to_wells, template_csv, wells_to_csv
-from app.models import Well, utcnow
+from app.models import Well, json_text, utcnow
 from app.problems import Problem, validation_errors
 from app.schemas import (
     SortKey,
@@ -101,7 +100,7 @@ def list_wells(
 # The list reads every WellPublic column and the configuration as its stored JSON text.
 _LISTED_FIELDS = tuple(name for name in WellPublic.model_fields if name != "config")
 _LISTED = (*(getattr(Well, name) for name in _LISTED_FIELDS),
-           type_coerce(Well.config, Text).label("config_json"))  # fmt: skip
+           json_text(Well.config).label("config_json"))  # fmt: skip
 
 
 def _frozen(row) -> tuple:
