@@ -9,10 +9,11 @@ port, a temporary data directory, the process executor with 2 workers), add ``--
 of the example wells (the fleet page then lists them all), run one batch of full reports of
 them to the end (so every well has a latest result; its wall time is printed), then measure
 ``GET /api/v1/wells``, ``GET /`` and ``GET /api/v1/batches/{id}`` (a batch of ``--wells``
-children) with wrk at each connection count for ``--duration`` seconds: first idle, then while
-a second batch of the same wells runs (a new one is posted whenever it ends). wrk is a closed
-loop: every connection sends its next request as soon as the answer arrives. Finally every
-child job of the batches must have exactly one result.
+children) with wrk at each connection count, ``--repeat`` runs of ``--duration`` seconds
+(min and median reported): first idle, then while a second batch of the same wells runs (a
+new one is posted whenever it ends). wrk is a closed loop: every connection sends its next
+request as soon as the answer arrives. Finally every succeeded child job of the batches must
+have exactly one result.
 
 wrk is Debian's package ``wrk``; the bench installs it with apt-get when it is missing.
 """
@@ -23,6 +24,7 @@ import argparse
 import json
 import shutil
 import sqlite3
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -123,8 +125,8 @@ def measure_layout(layout: str | None, args, script: Path) -> bool:
         with service.running_server(Path(tmp), layout=layout) as (base, _server):
             wells = service.add_wells(base, args.wells)
             started = time.perf_counter()
-            first = service.post_batch(base, wells)
-            done = service.wait_batch(base, first)
+            batches = [service.post_batch(base, wells)]
+            done = service.wait_batch(base, batches[0])
             wall = time.perf_counter() - started
             print(
                 f"\n{name}: fill batch of {len(wells)} full reports in {wall:.1f} s "
@@ -132,33 +134,20 @@ def measure_layout(layout: str | None, args, script: Path) -> bool:
                 flush=True,
             )
             print(
-                "| layout | state | request | connections | requests | req/s | p50 [ms] | "
-                "p99 [ms] | max [ms] | errors |\n|---|---|---|---|---|---|---|---|---|---|"
+                "| layout | state | request | connections | runs | req/s (median) | "
+                "p50 min / median [ms] | p99 min / median [ms] | max [ms] | errors |"
             )
-            batches = [first]
+            print("|---|---|---|---|---|---|---|---|---|---|")
             for state in ("idle", "batch"):
-                if state == "batch":
-                    batches.append(service.post_batch(base, wells))
                 for path in PATHS:
                     for connections in args.connections:
-                        if state == "batch" and _finished(base, batches[-1]):
-                            batches.append(service.post_batch(base, wells))
-                        target = path.format(batch=batches[-1])
-                        figures = wrk(base + target, connections, args.duration, script)
-                        drain(base)
-                        running = state == "idle" or not _finished(base, batches[-1])
-                        print(
-                            _row(
-                                name,
-                                state if running else "batch ended",
-                                path,
-                                connections,
-                                figures,
-                                args.duration,
-                            ),
-                            flush=True,
-                        )
-            for batch in batches[1:]:
+                        runs = [
+                            _run(base, state, path, connections, batches, wells, args, script)
+                            for _ in range(args.repeat)
+                        ]
+                        print(_row(name, state, path, connections, runs), flush=True)
+            for batch in batches[1:]:  # stop what is left: the figures are taken
+                httpx.delete(f"{base}/api/v1/batches/{batch}", timeout=600)
                 service.wait_batch(base, batch)
         counts = results_per_job(Path(tmp) / "bds.sqlite", batches)
     exactly_once = all(n == 1 for n in counts)
@@ -168,15 +157,35 @@ def measure_layout(layout: str | None, args, script: Path) -> bool:
     return exactly_once
 
 
-def _row(name, state, path, connections, figures, duration) -> str:
+def _run(base, state, path, connections, batches, wells, args, script) -> dict:
+    """One wrk run; during a batch, a new batch is posted first if the last one ended."""
+    if state == "batch" and (len(batches) == 1 or _finished(base, batches[-1])):
+        batches.append(service.post_batch(base, wells))
+    figures = wrk(base + path.format(batch=batches[-1]), connections, args.duration, script)
+    drain(base)
+    figures["batch_ran"] = state == "idle" or not _finished(base, batches[-1])
+    return figures
+
+
+def _row(name, state, path, connections, runs) -> str:
     shown = path.replace("{batch}", "{id}")
-    if figures["requests"] == 0:  # wrk counts only answers that arrived within the run
-        latency = f"> {duration * 1000:.0f} | > {duration * 1000:.0f} | > {duration * 1000:.0f}"
-    else:
-        latency = f"{figures['p50']:.1f} | {figures['p99']:.1f} | {figures['max']:.0f}"
+    answered = [r for r in runs if r["requests"]]
+    ended = sum(not r["batch_ran"] for r in runs)
+    label = state if not ended else f"{state} (ended during {ended} of {len(runs)})"
+    if not answered:  # wrk counts only answers that arrived within the run
+        none = "none answered"
+        return (
+            f"| {name} | {label} | GET {shown} | {connections} | {len(runs)} | 0 | {none} | "
+            f"{none} | - | {sum(r['errors'] for r in runs)} |"
+        )
+    p50 = [r["p50"] for r in answered]
+    p99 = [r["p99"] for r in answered]
+    rate = statistics.median(r["rate"] for r in runs)
     return (
-        f"| {name} | {state} | GET {shown} | {connections} | {figures['requests']} | "
-        f"{figures['rate']:.0f} | {latency} | {figures['errors']} |"
+        f"| {name} | {label} | GET {shown} | {connections} | {len(runs)} | {rate:.0f} | "
+        f"{min(p50):.1f} / {statistics.median(p50):.1f} | "
+        f"{min(p99):.1f} / {statistics.median(p99):.1f} | "
+        f"{max(r['max'] for r in answered):.0f} | {sum(r['errors'] for r in runs)} |"
     )
 
 
@@ -196,6 +205,7 @@ def main() -> int:
     parser.add_argument("--connections", type=int, nargs="+", default=[20, 100])
     parser.add_argument("--duration", type=float, default=5.0, help="per wrk run [s]")
     parser.add_argument("--wells", type=int, default=100, help="wells added and batched")
+    parser.add_argument("--repeat", type=int, default=3, help="wrk runs per figure (min/median)")
     args = parser.parse_args()
     ensure_wrk()
     with tempfile.TemporaryDirectory() as tmp:
