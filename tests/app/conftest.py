@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 from fastapi.testclient import TestClient
 
@@ -56,3 +58,14 @@ def well_body(name: str = "W-1", **overrides) -> dict:
 
     body = example_wells()[0].model_dump(mode="json")
     return {**body, "name": name, "field": "North", "tags": ["test"], **overrides}
+
+
+def wait_finished(client, url: str, timeout: float = 120.0) -> dict:
+    """The job or batch at ``url`` once it is terminal (polled every 0.1 s)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        state = client.get(url).json()
+        if state["status"] in ("succeeded", "failed", "cancelled"):
+            return state
+        time.sleep(0.1)
+    raise AssertionError(f"{url} still {state['status']} after {timeout} s")

@@ -8,7 +8,7 @@ import time
 
 import fake_tasks
 import pytest
-from conftest import service_settings, well_body
+from conftest import service_settings, wait_finished, well_body
 from fastapi.testclient import TestClient
 
 from app.db import migrate
@@ -32,14 +32,7 @@ def _fleet(client) -> list[int]:
 def _run_batch(client, well_ids) -> dict:
     response = client.post("/api/v1/batches", json={"well_ids": well_ids})
     assert response.status_code == 202, response.text
-    url = response.headers["location"]
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:
-        batch = client.get(url).json()
-        if batch["status"] in ("succeeded", "failed", "cancelled"):
-            return batch
-        time.sleep(0.1)
-    raise AssertionError(f"batch still {batch['status']}: {batch['counts']}")
+    return wait_finished(client, response.headers["location"])
 
 
 def _figures(batch) -> list[tuple]:

@@ -3,24 +3,16 @@
 from __future__ import annotations
 
 import json
-import time
 
 import plotly.graph_objects as go
-from conftest import well_body
+from conftest import wait_finished, well_body
 
 from app.jobs import tasks
 
 OPTIONS = {"periods": 1.0, "n_out": 200}
 
 
-def _wait(client, job_url: str, timeout: float = 60.0) -> dict:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        job = client.get(job_url).json()
-        if job["status"] in ("succeeded", "failed", "cancelled"):
-            return job
-        time.sleep(0.05)
-    raise AssertionError(f"{job_url} still {job['status']}")
+_wait = wait_finished
 
 
 def _events(client, job_url: str) -> list[tuple[str, dict]]:

@@ -4,9 +4,8 @@ only: they answer with the same figures when every stored payload is unreadable.
 from __future__ import annotations
 
 import json
-import time
 
-from conftest import well_body
+from conftest import wait_finished, well_body
 from sqlmodel import Session, select
 
 from app import page_views
@@ -17,14 +16,7 @@ OPTIONS = {"recommend": {"n_preloads": 5}}
 
 def _finished_batch(client, well_ids) -> dict:
     body = {"well_ids": well_ids, "analyses": ["recommend"], "options": OPTIONS}
-    url = client.post("/api/v1/batches", json=body).headers["location"]
-    deadline = time.monotonic() + 180
-    while time.monotonic() < deadline:
-        batch = client.get(url).json()
-        if batch["status"] in ("succeeded", "failed", "cancelled"):
-            return batch
-        time.sleep(0.1)
-    raise AssertionError(f"batch still {batch['status']}")
+    return wait_finished(client, client.post("/api/v1/batches", json=body).headers["location"])
 
 
 def _break_payloads(engine) -> None:
