@@ -3,11 +3,12 @@ backups (SQLite online backup, ``pg_dump``) and migrations (serialised on Postgr
 
 from __future__ import annotations
 
+import functools
 import glob
 import os
 import shutil
 import subprocess
-from collections.abc import Iterator
+from collections.abc import AsyncIterator, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -55,8 +56,16 @@ def libpq_url(url: str) -> str:
     return make_url(url).set(drivername="postgresql").render_as_string(hide_password=False)
 
 
-def get_session(request: Request) -> Iterator[Session]:
-    """FastAPI dependency: one session per request on the app's engine."""
+async def get_session(request: Request) -> AsyncIterator[Session]:
+    """FastAPI dependency: one session per request on the app's engine.
+
+    Async, so opening and closing it cost no hop to the thread pool. The routes themselves are
+    plain ``def`` and run in the pool: SQLite releases the GIL while it reads, so the event
+    loop keeps serving sockets meanwhile, and a writer waiting on the busy timeout blocks no
+    one. Measured on 2 shared cores (docs/performance.md), this beat routes on the event loop
+    (no hop at all) by 1.5-3x in requests per second and p99 at 20 connections, at the same
+    CPU time per request.
+    """
     with Session(request.app.state.engine) as session:
         yield session
 
@@ -192,14 +201,20 @@ def migrate(url: str, revision: str = "head") -> None:
         command.upgrade(alembic_config(url), revision)
 
 
+@functools.cache
+def head_revision() -> str | None:
+    """The newest migration of this code (read once: the scripts do not change at runtime)."""
+    from alembic.script import ScriptDirectory
+
+    return ScriptDirectory.from_config(alembic_config("sqlite://")).get_current_head()
+
+
 def is_migrated(engine: Engine) -> bool:
     """The database is at the newest migration."""
     from alembic.runtime.migration import MigrationContext
-    from alembic.script import ScriptDirectory
 
-    head = ScriptDirectory.from_config(alembic_config(str(engine.url))).get_current_head()
     with engine.connect() as connection:
-        return MigrationContext.configure(connection).get_current_revision() == head
+        return MigrationContext.configure(connection).get_current_revision() == head_revision()
 
 
 # ---- JSON columns in queries --------------------------------------------------------------------

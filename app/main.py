@@ -23,7 +23,8 @@ from app.api.routes.jobs import read_statuses
 from app.config import Settings
 from app.db import make_engine
 from app.jobs.coordinator import Coordinator
-from app.jobs.tasks import Task
+from app.jobs.supervisor import CoordinatorProcess
+from app.jobs.tasks import Task, one_blas_thread
 from app.keys import Keys
 from app.limits import BodySizeLimit
 from app.offload import ProcessOffload
@@ -44,11 +45,14 @@ def create_app(
     *,
     run_coordinator: bool | None = None,
     tasks: Mapping[str, Task] | None = None,
+    coordinator_process: CoordinatorProcess | None = None,
 ) -> FastAPI:
     """The service for ``settings``; the schema must be migrated (``bds migrate``) beforehand.
 
-    ``run_coordinator`` defaults to ``settings.embed_worker``; ``tasks`` replaces the task
-    registry (tests register fakes).
+    ``run_coordinator`` (a coordinator thread in this process) defaults to
+    ``settings.embed_worker``; ``tasks`` replaces the task registry (tests register fakes).
+    ``coordinator_process``, instead, is a coordinator in a child process that the app's
+    lifespan starts and stops (``bds serve`` with ``BDS_COORDINATOR=process``).
     """
     settings = settings or Settings()
     embed = settings.embed_worker if run_coordinator is None else run_coordinator
@@ -79,7 +83,9 @@ def create_app(
     )
     app.state.settings = settings
     app.state.engine = engine
-    app.state.coordinator = Coordinator(engine, settings, tasks=tasks) if embed else None
+    app.state.coordinator = coordinator_process or (
+        Coordinator(engine, settings, tasks=tasks) if embed else None
+    )
     app.state.keys = Keys(engine, settings.secret_key and settings.secret_key.get_secret_value())
     app.state.auth_throttle = security.FailureThrottle(settings.max_auth_failures)
     app.state.offload = ProcessOffload()
@@ -124,6 +130,13 @@ REDOC_CDN_LOGO = "https://cdn.redoc.ly/redoc/logo-mini.svg"
 def _local_redoc() -> bytes:
     text = (DOCS_ASSETS / "redoc.standalone.js").read_text(encoding="utf-8")
     return text.replace(REDOC_CDN_LOGO, "/static/favicon.svg").encode("utf-8")
+
+
+def web_app() -> FastAPI:
+    """A web process without a coordinator, configured from the environment (the factory of
+    ``bds serve``'s web processes when it runs more than one)."""
+    one_blas_thread()  # requests build scenarios (card fits) to validate wells
+    return create_app(Settings(), run_coordinator=False)
 
 
 def _mount_browser(app: FastAPI) -> None:

@@ -1,4 +1,5 @@
-"""SQLModel tables: wells, immutable well snapshots, jobs, results, idempotency records.
+"""SQLModel tables: wells, immutable well snapshots, jobs, results and their payloads,
+idempotency records.
 
 Table models are never request bodies; the API schemas live in :mod:`app.schemas`.
 """
@@ -8,11 +9,27 @@ from __future__ import annotations
 import uuid
 from datetime import UTC, datetime
 
-from sqlalchemy import JSON, Column, ForeignKey, Index, String, UniqueConstraint
+from sqlalchemy import (
+    JSON,
+    Column,
+    ForeignKey,
+    Index,
+    String,
+    Text,
+    UniqueConstraint,
+    cast,
+    event,
+)
 from sqlmodel import Field, SQLModel
 
 JOB_STATES = ("queued", "running", "succeeded", "failed", "cancelled")
 TERMINAL_STATES = frozenset({"succeeded", "failed", "cancelled"})
+
+
+def json_text(column):
+    """A JSON column read as its stored text, undecoded (a CAST, not only a type change:
+    drivers such as psycopg decode JSON themselves otherwise)."""
+    return cast(column, Text)
 
 
 def utcnow() -> datetime:
@@ -41,6 +58,30 @@ class Well(SQLModel, table=True):
     loss_percent: float | None = Field(default=None, index=True)
     yearly_saving: float | None = Field(default=None, index=True)
     latest_job_id: str | None = Field(default=None, max_length=32)
+    # Copies of the configuration values the fleet table shows (kept in step by
+    # `_copy_fleet_values` on every write), so listing wells never decodes configurations.
+    unit_designation: str | None = Field(default=None, max_length=200)
+    motor_rated_power: float | None = Field(default=None)  # [W]
+    measured_centre_distance: float | None = Field(default=None)  # [m]
+    currency: str | None = Field(default=None, max_length=16)
+
+
+def fleet_values(config: dict) -> dict:
+    """The configuration values copied into the fleet columns of :class:`Well`."""
+    section = lambda name: config.get(name) or {}  # noqa: E731
+    return {
+        "unit_designation": section("unit").get("designation"),
+        "motor_rated_power": section("motor").get("rated_power"),
+        "measured_centre_distance": section("setting").get("centre_distance"),
+        "currency": section("economics").get("currency"),
+    }
+
+
+@event.listens_for(Well, "before_insert")
+@event.listens_for(Well, "before_update")
+def _copy_fleet_values(_mapper, _connection, well: Well) -> None:
+    for name, value in fleet_values(well.config or {}).items():
+        setattr(well, name, value)
 
 
 class WellSnapshot(SQLModel, table=True):
@@ -63,7 +104,11 @@ class Job(SQLModel, table=True):
     """The durable job record; the coordinator is its only writer once it is queued."""
 
     __tablename__ = "jobs"
-    __table_args__ = (Index("ix_jobs_status_created", "status", "created_at"),)
+    __table_args__ = (
+        Index("ix_jobs_status_created", "status", "created_at"),
+        # a well's latest job (fleet table) and its history, newest first
+        Index("ix_jobs_well_created", "well_id", "created_at"),
+    )
 
     id: str = Field(default_factory=new_job_id, primary_key=True, max_length=32)
     kind: str = Field(index=True, max_length=40)
@@ -97,7 +142,8 @@ class Job(SQLModel, table=True):
 
 
 class Result(SQLModel, table=True):
-    """A finished job's JSON payload plus summary columns for sorting and comparison."""
+    """A finished job's summary columns: everything the fleet, well list, batch and compare
+    views show, so they never decode a payload. The payload is in :class:`ResultPayload`."""
 
     __tablename__ = "results"
     __table_args__ = (UniqueConstraint("job_id", name="uq_results_job_id"),)
@@ -115,13 +161,42 @@ class Result(SQLModel, table=True):
         sa_column=Column(ForeignKey("well_snapshots.id", ondelete="RESTRICT"), nullable=True),
     )
     kind: str = Field(max_length=40)
-    payload: dict = Field(sa_column=Column(JSON, nullable=False))
     loss_percent: float | None = Field(default=None)
     recommended_centre_distance: float | None = Field(default=None)
     centre_distance_move: float | None = Field(default=None)
     yearly_saving: float | None = Field(default=None)
     warnings: list[str] = Field(default_factory=list, sa_column=Column(JSON, nullable=False))
+    # The recommendation's verdict (tighten, loosen, ok, not_worth_visit, infeasible) and the
+    # saving band [currency/yr]; None in payloads from before they existed.
+    status: str | None = Field(default=None, max_length=32)
+    yearly_saving_low: float | None = Field(default=None)
+    yearly_saving_high: float | None = Field(default=None)
+    model_version: str | None = Field(default=None, max_length=32)
+    current_centre_distance: float | None = Field(default=None)
+    # The recommendation's figures without its evaluated points (compare page), if any.
+    recommendation: dict | None = Field(default=None, sa_column=Column(JSON, nullable=True))
     created_at: datetime = Field(default_factory=utcnow)
+
+
+class ResultPayload(SQLModel, table=True):
+    """A result's whole payload as JSON text, read only by the result and chart endpoints.
+
+    Stored as text, written by the worker that made it: the coordinator never encodes it and
+    the result endpoint sends it on without decoding it.
+    """
+
+    __tablename__ = "result_payloads"
+
+    job_id: str = Field(
+        sa_column=Column(
+            String(32),
+            ForeignKey(
+                "results.job_id", ondelete="CASCADE", name="fk_result_payloads_job_id_results"
+            ),
+            primary_key=True,
+        )
+    )
+    payload_json: str = Field(sa_column=Column(Text, nullable=False))
 
 
 class IdempotencyRecord(SQLModel, table=True):

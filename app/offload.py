@@ -23,8 +23,11 @@ HELPER_NICENESS = 10
 
 
 def _lower_priority() -> None:
+    from app.jobs.tasks import one_blas_thread
+
     if hasattr(os, "nice"):
         os.nice(HELPER_NICENESS)
+    one_blas_thread()  # it checks card wells (Fourier fits)
 
 
 class ProcessOffload:

@@ -1,22 +1,25 @@
-"""View data of the browser pages: fleet rows, editor fields, recommendation lookup.
+"""View data of the browser pages: fleet rows, editor fields, compare tables.
 
-Pure functions over table rows and result payloads, so the HTML routes in :mod:`app.pages`
-stay thin. Everything is SI here; the templates and ``static/js`` format it for display.
+Functions over table rows (summary columns, never payloads), so the HTML routes in
+:mod:`app.pages` stay thin. Everything is SI here; the templates and ``static/js`` format it
+for display.
 """
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field, replace
 from datetime import date
 from functools import cache
 
+from sqlalchemy import and_, func
 from sqlmodel import Session, col, select
 
 from app import display
 from app.csv_safe import csv_text
 from app.display import show
 from app.field_text import CHOICE_LABELS, FIELD_TEXT, UNIT_OVERRIDES
-from app.models import Job, Result, Well
+from app.models import Job, Result, Well, json_text
 from app.recommendation import STATUS_ORDER, VISIT_STATUSES, fleet_figures
 from app.schemas import WellConfig
 from bds_model.cards import card_shape_names
@@ -58,17 +61,6 @@ FLEET_CSV = (
 )  # fmt: skip
 
 
-# ---- recommendation inside a payload ---------------------------------------------------------
-def recommendation_of(payload: dict | None) -> dict | None:
-    """The ``Recommendation.to_dict()`` of a recommend or full_report payload, if any."""
-    if not payload:
-        return None
-    if payload.get("kind") == "recommend":
-        return payload.get("result")
-    section = (payload.get("sections") or {}).get("recommend")
-    return section.get("result") if section else None
-
-
 # ---- fleet table ------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class FleetRow:
@@ -88,11 +80,14 @@ class FleetRow:
     status: str
     job_id: str | None
     warnings: tuple[str, ...] = field(default_factory=tuple)
+    # the latest recommendation's verdict (tighten, loosen, ok, ...), None before it had one
     rec_status: str | None = None
     saving_low: float | None = None
     saving_high: float | None = None
     energy_saving: float | None = None
     trial_warnings: int = 0
+    # the model version of the latest result; None for results stored before versions existed
+    model_version: str | None = None
 
     @property
     def needs_visit(self) -> bool:
@@ -103,52 +98,85 @@ class FleetRow:
         return STATUS_ORDER.get(self.rec_status, len(STATUS_ORDER))
 
 
-def _latest_jobs(session: Session, well_ids: list[int]) -> dict[int, Job]:
-    jobs = session.exec(
-        select(Job).where(col(Job.well_id).in_(well_ids)).order_by(col(Job.created_at))
+def _latest_job_per_well():
+    newest = (
+        select(Job.well_id, func.max(Job.created_at).label("created_at"))
+        .where(col(Job.well_id).is_not(None))
+        .group_by(Job.well_id)
+        .subquery()
     )
-    return {job.well_id: job for job in jobs}
+    return (
+        select(Job.well_id, Job.id, Job.status)
+        .join(newest, and_(Job.well_id == newest.c.well_id, Job.created_at == newest.c.created_at))
+        .subquery()
+    )
 
 
-def _results(session: Session, job_ids: list[str]) -> dict[str, Result]:
-    if not job_ids:
-        return {}
-    rows = session.exec(select(Result).where(col(Result.job_id).in_(job_ids)))
-    return {r.job_id: r for r in rows}
+def _fleet_query():
+    """The fleet table's query: the wells' fleet columns, their latest job and the summary
+    columns of their latest result (never a configuration or a payload)."""
+    latest = _latest_job_per_well()
+    return (
+        select(*_FLEET_COLUMNS.values(), latest.c.id, latest.c.status)
+        .outerjoin(latest, latest.c.well_id == Well.id)
+        .outerjoin(Result, col(Result.job_id) == col(Well.latest_job_id))
+        .order_by(col(Well.id))
+    )
+
+
+_FLEET_COLUMNS = {
+    "id": Well.id, "name": Well.name, "field": Well.field, "unit": Well.unit_designation,
+    "motor_power": Well.motor_rated_power, "measured": Well.measured_centre_distance,
+    "currency": Well.currency, "loss_percent": Result.loss_percent,
+    "current": Result.current_centre_distance,
+    "recommended_centre_distance": Result.recommended_centre_distance,
+    "move": Result.centre_distance_move, "yearly_saving": Result.yearly_saving,
+    "model_version": Result.model_version,
+    # decoded only when a row is built
+    "warnings": json_text(Result.warnings), "recommendation": json_text(Result.recommendation),
+}  # fmt: skip
+_FLEET_QUERY = _fleet_query()  # built once: constructing it costs as much as running it
+
+
+def fleet_records(session: Session) -> tuple[tuple, ...]:
+    """The fleet table's rows as plain values (warnings still JSON text): cheap to fetch,
+    hash and compare, so the fleet page can be rendered once per change of them."""
+    return tuple(tuple(row) for row in session.connection().execute(_FLEET_QUERY))
+
+
+def rows_of(records: tuple[tuple, ...]) -> list[FleetRow]:
+    """Fleet rows of :func:`fleet_records`."""
+    by_well = {record[0]: record for record in records}  # a tie on the newest job: one of them
+    return [_fleet_row(dict(zip(_FLEET_COLUMNS, record, strict=False)), *record[-2:])
+            for record in by_well.values()]  # fmt: skip
 
 
 def fleet_rows(session: Session) -> list[FleetRow]:
-    """Every well with its latest job's state and latest result's figures."""
-    wells = session.exec(select(Well).order_by(col(Well.id))).all()
-    latest = _latest_jobs(session, [w.id for w in wells])
-    results = _results(session, [w.latest_job_id for w in wells if w.latest_job_id])
-    return [_fleet_row(w, latest.get(w.id), results.get(w.latest_job_id)) for w in wells]
+    """Every well with its latest job's state and latest result's figures (one query)."""
+    return rows_of(fleet_records(session))
 
 
-def _fleet_row(well: Well, job: Job | None, result: Result | None) -> FleetRow:
-    config = well.config
-    rec = recommendation_of(result.payload if result else None) or {}
+def _fleet_row(values: dict, job_id: str | None, job_status: str | None) -> FleetRow:
+    measured, current = values.pop("measured"), values.pop("current")
+    unit, power, currency = values.pop("unit"), values.pop("motor_power"), values.pop("currency")
+    result_warnings = json.loads(values.pop("warnings") or "[]")
+    rec = json.loads(values.pop("recommendation") or "null") or {}
     figures = fleet_figures(rec) if rec else {}
-    measured = (config.get("setting") or {}).get("centre_distance")
     loss = rec.get("current_loss_percent")
-    low, mid, high = figures.get("saving", (None, None, None))
+    stored_loss = values.pop("loss_percent")
+    low, _, high = figures.get("saving", (None, None, None))
     return FleetRow(
-        id=well.id,
-        name=well.name,
-        field=well.field,
-        unit=(config.get("unit") or {}).get("designation", ""),
-        motor_power=(config.get("motor") or {}).get("rated_power", 0.0),
-        current_centre_distance=rec.get("current_centre_distance") or measured,
-        loss_percent=loss if loss is not None else (result.loss_percent if result else None),
-        recommended_centre_distance=rec.get("centre_distance"),
-        move=rec.get("move"),
-        yearly_saving=mid,
-        currency=(config.get("economics") or {}).get("currency", ""),
-        status=job.status if job else "not analysed",
-        job_id=job.id if job else None,
+        **values,
+        loss_percent=loss if loss is not None else stored_loss,
+        unit=unit or "",
+        motor_power=power or 0.0,
+        currency=currency or "",
+        current_centre_distance=current or measured,
+        status=job_status or "not analysed",
+        job_id=job_id,
         # the well's own warnings; a payload without that split keeps the result's list
         warnings=figures.get("warnings_current")
-        or (() if figures.get("trial_warnings") or not result else tuple(result.warnings)),
+        or (() if figures.get("trial_warnings") else tuple(result_warnings)),
         rec_status=figures.get("status"),
         saving_low=low,
         saving_high=high,

@@ -6,6 +6,7 @@ REST API under /api/v1 for everything that changes (save, run, progress, results
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 from typing import Annotated
 
@@ -18,6 +19,7 @@ from app import chart_units, charts, display, page_views, paper_views
 from app.api.deps import SessionDep
 from app.models import Job, Result, Well, WellSnapshot
 from app.recommendation import STATUS_LABELS, recommendation_view
+from app.results import load_payload, recommendation_of
 from app.schemas import WellConfig, example_wells, parse_row_id
 from bds_model import presets
 from bds_model.well import well_summary
@@ -55,15 +57,25 @@ def _not_found(request: Request, detail: str) -> HTMLResponse:
     return _page(request, "error.html", 404, title="Not found", detail=detail)
 
 
+@functools.lru_cache(maxsize=8)
+def _fleet_html(records: tuple[tuple, ...], query: str, deleted: str, units: str) -> str:
+    """The fleet page: a pure function of the fleet's records, the filter text, the name of a
+    just-deleted well and the unit system, so it is rendered once per change of the fleet (a
+    hundred rows take ~5 ms of Jinja), not once per request. Anything else the page comes to
+    show must join the arguments."""
+    rows = page_views.sorted_fleet(page_views.rows_of(records))
+    context = {"units": units, "unit_systems": display.SYSTEM_NAMES, "status_labels": STATUS_LABELS}
+    return TEMPLATES.get_template("fleet.html").render(
+        title="Fleet", rows=rows, query=query, deleted=deleted, **context
+    )
+
+
 @router.get("/", response_class=HTMLResponse)
 def fleet_page(
     request: Request, session: SessionDep, q: str = "", deleted: str = ""
 ) -> HTMLResponse:
-    rows = page_views.sorted_fleet(page_views.fleet_rows(session))
-    return _page(
-        request, "fleet.html", title="Fleet", rows=rows, query=q, deleted=deleted,
-        status_labels=STATUS_LABELS,
-    )  # fmt: skip
+    records = page_views.fleet_records(session)
+    return HTMLResponse(_fleet_html(records, q, deleted[:200], units_of(request)))
 
 
 @router.get("/fleet.csv")
@@ -173,7 +185,7 @@ def _report(session: Session, well: Well, job_id: str | None) -> tuple[Result, W
 
 def _card_context(request: Request, well: Well, result: Result, snapshot) -> dict:
     config = snapshot.config if snapshot else well.config
-    rec = page_views.recommendation_of(result.payload) or {}
+    rec = result.recommendation or {}  # the summary column: the card draws no preload points
     card = recommendation_view(rec, config.get("economics"), units_of(request))
     version = snapshot.well_version if snapshot else None
     return {
@@ -244,7 +256,9 @@ def _compared_jobs(
 
 
 def _compare_columns(session: Session, job_ids: list[str], problems: list[str]) -> list[tuple]:
-    """(result, snapshot, recommendation dict) of each job that has a result."""
+    """(result, snapshot, recommendation figures) of each job that has a result.
+
+    The figures are the result's summary column (the recommendation without its points)."""
     columns = []
     for job_id in job_ids:
         result = session.exec(select(Result).where(Result.job_id == job_id)).first()
@@ -252,7 +266,7 @@ def _compare_columns(session: Session, job_ids: list[str], problems: list[str]) 
             problems.append(f"job {job_id} has no result")
             continue
         snapshot = session.get(WellSnapshot, result.snapshot_id) if result.snapshot_id else None
-        columns.append((result, snapshot, page_views.recommendation_of(result.payload) or {}))
+        columns.append((result, snapshot, result.recommendation or {}))
     return columns
 
 
@@ -287,7 +301,9 @@ def compare_figure(
 ) -> JSONResponse:
     columns = _compare_columns(session, _ids([jobs]), [])
     labels = page_views.compare_labels([(r, s) for r, s, _ in columns])
-    entries = [(label, rec) for label, (_, _, rec) in zip(labels, columns, strict=True)]
+    # the chart draws every evaluated preload: the one read here that decodes payloads
+    recommendations = [recommendation_of(load_payload(session, r.job_id)) for r, _, _ in columns]
+    entries = [(label, rec or {}) for label, rec in zip(labels, recommendations, strict=True)]
     return JSONResponse(chart_units.in_units(charts.compare_preload(entries), units))
 
 

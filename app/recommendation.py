@@ -229,7 +229,8 @@ def _saving_note(saving: dict) -> str | None:
 def _why(rec: dict, system: str) -> str:
     if not rec.get("feasible"):
         return ""
-    parts = [f"Of the {len(rec.get('points') or [])} preloads evaluated"]
+    evaluated = rec.get("points_evaluated", len(rec.get("points") or []))
+    parts = [f"Of the {evaluated} preloads evaluated"]
     if rec.get("binding_constraint"):
         parts.append(f" the limit that decides is {rec['binding_constraint']}")
     else:

@@ -4,6 +4,7 @@ graceful shutdown, and an access log that never records a secret sent in a query
 from __future__ import annotations
 
 import asyncio
+import functools
 import logging
 import re
 from urllib.parse import parse_qsl, quote
@@ -35,7 +36,9 @@ class ReadDeadlineProtocol(H11Protocol):
     (``timeout_keep_alive``); a response being streamed is not limited.
     """
 
-    read_timeout = 20.0  # [s]; see read_deadline_protocol
+    # [s]; set by read_deadline_protocol, None: this process's BDS_REQUEST_READ_TIMEOUT (the
+    # class itself is what several web processes get: a made subclass does not pickle)
+    read_timeout: float | None = None
 
     def connection_made(self, transport: asyncio.Transport) -> None:
         super().connection_made(transport)
@@ -64,7 +67,10 @@ class ReadDeadlineProtocol(H11Protocol):
 
     def _arm_read_timer(self) -> None:
         if self._read_timer is None:
-            self._read_timer = self.loop.call_later(self.read_timeout, self._read_timed_out)
+            timeout = self.read_timeout
+            if timeout is None:
+                timeout = _configured_read_timeout()
+            self._read_timer = self.loop.call_later(timeout, self._read_timed_out)
 
     def _cancel_read_timer(self) -> None:
         if self._read_timer is not None:
@@ -85,12 +91,22 @@ class ReadDeadlineProtocol(H11Protocol):
         self.transport.close()
 
 
+@functools.cache
+def _configured_read_timeout() -> float:
+    return Settings().request_read_timeout
+
+
 def read_deadline_protocol(read_timeout: float) -> type[ReadDeadlineProtocol]:
     return type("ReadDeadlineProtocol", (ReadDeadlineProtocol,), {"read_timeout": read_timeout})
 
 
-def uvicorn_options(settings: Settings) -> dict:
-    """Keyword arguments of ``uvicorn.run`` for ``settings``."""
+def uvicorn_options(settings: Settings, *, several_processes: bool = False) -> dict:
+    """Keyword arguments of ``uvicorn.run`` for ``settings``; with ``several_processes`` the
+    web processes read their read deadline from the environment (``BDS_*``)."""
+    if several_processes:
+        http = ReadDeadlineProtocol
+    else:
+        http = read_deadline_protocol(settings.request_read_timeout)
     return dict(
         host=settings.host,
         port=settings.port,
@@ -99,7 +115,7 @@ def uvicorn_options(settings: Settings) -> dict:
         # under them
         timeout_keep_alive=30,
         timeout_graceful_shutdown=GRACEFUL_SHUTDOWN_SECONDS,
-        http=read_deadline_protocol(settings.request_read_timeout),
+        http=http,
     )
 
 

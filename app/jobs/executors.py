@@ -31,7 +31,8 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 from app.config import Settings
-from app.jobs.tasks import warm_up
+from app.jobs.tasks import one_blas_thread, warm_up
+from app.results import stored_payload
 
 
 class JobCancelled(Exception):
@@ -232,8 +233,12 @@ class DaskChannel:
 REPORT_INTERVAL = 0.2  # [s]
 
 
-def run_job(task: Callable, job_id: str, well_config: dict, options: dict, channel) -> dict:
-    """Run ``task`` for ``job_id``; progress and cancellation go through ``channel``."""
+def run_job(task: Callable, job_id: str, well_config: dict, options: dict, channel):
+    """Run ``task`` for ``job_id``; progress and cancellation go through ``channel``.
+
+    Returns the payload as a ``StoredPayload``: encoding it here, in the worker, keeps the
+    coordinator's process (often the web server's) from spending its time on large payloads.
+    """
     last_report = -math.inf
 
     def progress(fraction: float, message: str = "") -> None:
@@ -249,7 +254,7 @@ def run_job(task: Callable, job_id: str, well_config: dict, options: dict, chann
     progress(0.0, "started")
     payload = task(well_config, options, progress)
     progress(1.0, "finished")
-    return payload
+    return stored_payload(payload) if isinstance(payload, dict) else payload
 
 
 def is_worker_crash(exc: BaseException) -> bool:
@@ -309,9 +314,11 @@ WORKER_NICENESS = 10
 
 
 def _start_worker() -> None:
-    """Process-pool initializer: lower this worker's priority, then load the kernels."""
+    """Process-pool initializer: lower this worker's priority, one BLAS thread, then load the
+    kernels."""
     if hasattr(os, "nice"):
         os.nice(WORKER_NICENESS)
+    one_blas_thread()
     warm_up()
 
 

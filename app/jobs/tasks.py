@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 import bds_model
-from app.schemas import OPTIONS_MODELS, WellConfig, scenario_of, well_to_scenario
+from app.schemas import OPTIONS_MODELS, WellConfig, scenario_of
 from bds_model import card_studies
 from bds_model.harmonics import harmonic_margins
 from bds_model.recommend import Economics, RecommendationSettings, default_preload_grid
@@ -51,7 +51,10 @@ def plain(value: Any) -> Any:
     if isinstance(value, list | tuple):
         return [plain(v) for v in value]
     if isinstance(value, np.ndarray):
-        return plain(value.tolist())
+        # numbers go out as they are unless some are not finite: element-wise only then
+        kind = value.dtype.kind
+        numeric = kind in "biu" or (kind == "f" and bool(np.isfinite(value).all()))
+        return value.tolist() if numeric else plain(value.tolist())
     if isinstance(value, np.generic):
         return plain(value.item())
     if isinstance(value, float) and not math.isfinite(value):
@@ -83,7 +86,9 @@ def summary(
 
 
 def _scenario(well_config: dict):
-    return well_to_scenario(WellConfig.model_validate(well_config))
+    # cached per configuration: a full report's sections build the same scenario (card mapping,
+    # counterbalance and Fourier fit) once instead of once per section
+    return scenario_of(well_config)
 
 
 def _options(kind: str, options: dict):
@@ -197,7 +202,7 @@ def recommend(well_config: dict, options: dict, progress: Progress) -> dict:
     """The recommended belt tension and how to set it (``bds_model.recommend_centre_distance``)."""
     opts = _options("recommend", options)
     config = WellConfig.model_validate(well_config)
-    scenario = well_to_scenario(config)
+    scenario = scenario_of(config)
     e = config.economics
     recommendation = bds_model.recommend_centre_distance(
         scenario,
@@ -370,6 +375,21 @@ TASKS: dict[str, Task] = {
     "fluid_load": fluid_load,
     "full_report": full_report,
 }
+
+
+def one_blas_thread() -> None:
+    """Run this process's BLAS/LAPACK (card and inertia Fourier fits) on one thread.
+
+    Service processes each do one thing at a time and share the machine's cores with each
+    other; OpenBLAS's own thread pool then only competes with them: one well's card fit took
+    231 ms of CPU (638 ms wall) against 4.9 ms (14 ms) on one thread, on 2 loaded cores (a
+    well check inside a request: 110 ms median against 8 ms, load average 11).
+    One thread also makes the fits' sums, and so the results, bit-for-bit repeatable.
+    """
+    import scipy.linalg  # noqa: F401  (the BLAS libraries must be loaded to be limited)
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=1, user_api="blas")
 
 
 def warm_up() -> None:

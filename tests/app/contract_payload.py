@@ -15,7 +15,8 @@ import uuid
 from sqlalchemy import create_engine
 from sqlmodel import Session
 
-from app.models import Job, Result, Well, WellSnapshot, utcnow
+from app.models import Job, Result, ResultPayload, Well, WellSnapshot, utcnow
+from app.results import stored_payload
 from bds_model import geometry
 from bds_model.field_tension import deflection_force, span_frequency
 
@@ -115,14 +116,14 @@ def store_report(database_url: str, well: dict, payload: dict, kind: str = "full
                         snapshot_id=snapshot.id, progress=1.0, message="done",
                         started_at=now, finished_at=now))  # fmt: skip
         session.flush()
-        summary = payload.get("summary") or {}
+        stored = stored_payload(payload)  # as the coordinator stores a worker's payload
         session.add(Result(job_id=job_id, well_id=well["id"], snapshot_id=snapshot.id, kind=kind,
-                           payload=payload, loss_percent=summary.get("loss_percent"),
-                           yearly_saving=summary.get("yearly_saving"),
-                           warnings=summary.get("warnings") or []))  # fmt: skip
+                           **stored.columns))  # fmt: skip
+        session.flush()
+        session.add(ResultPayload(job_id=job_id, payload_json=stored.text))
         row = session.get(Well, well["id"])  # as the coordinator does for the fleet table
-        row.latest_job_id, row.loss_percent = job_id, summary.get("loss_percent")
-        row.yearly_saving = summary.get("yearly_saving")
+        row.latest_job_id, row.loss_percent = job_id, stored.columns["loss_percent"]
+        row.yearly_saving = stored.columns["yearly_saving"]
         session.add(row)
         session.commit()
     engine.dispose()

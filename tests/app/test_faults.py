@@ -26,7 +26,7 @@ from app.jobs import coordinator as coordinator_module
 from app.jobs import queue
 from app.jobs.coordinator import Coordinator
 from app.jobs.tasks import TASKS
-from app.models import Job, Result, Well
+from app.models import Job, Result, ResultPayload, Well
 from app.schemas import example_wells
 
 CONFIG = example_wells()[0].model_dump(mode="json")
@@ -159,7 +159,7 @@ class _DiskFullOnResults:
         error, _ = _disk_full_error(store)
 
         def commit(session):
-            if self.left and any(isinstance(row, Result) for row in session.new):
+            if self.left and any(isinstance(row, Result | ResultPayload) for row in session.new):
                 self.left -= 1
                 raise OperationalError("INSERT INTO results", {}, error)
             return original(session)

@@ -15,7 +15,7 @@ from app.jobs.tasks import PERIOD_MARGIN
 from app.main import create_app
 from app.models import Well
 from app.problems import describe_bounds
-from app.schemas import scenario_of
+from app.schemas import ANALYSIS_KINDS, scenario_of
 
 WELLS, BATCHES, JOBS = "/api/v1/wells", "/api/v1/batches", "/api/v1/jobs"
 LIMITS = dict(
@@ -206,8 +206,9 @@ def test_batch_repeats_and_total_job_count_are_refused_before_queueing(tmp_path)
         error = too_many[("body", "analyses")]
         assert "4 wells x 3 analyses = 12 jobs" in error["msg"]
         assert error["allowed_range"] == "[1, 10]"
-        seven = client.post(BATCHES, json={"analyses": ["simulate"] * 7, "well_ids": ids[:1]})
-        assert ("body", "analyses") in _errors(seven)  # at most one of each kind
+        over = ["simulate"] * (len(ANALYSIS_KINDS) + 1)
+        too_long = client.post(BATCHES, json={"analyses": over, "well_ids": ids[:1]})
+        assert ("body", "analyses") in _errors(too_long)  # at most one of each kind
         assert _no_jobs(client)
         fits = client.post(BATCHES, json={"well_ids": ids[:3], "analyses": kinds})
         assert fits.status_code == 202  # 9 jobs

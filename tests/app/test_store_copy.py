@@ -9,7 +9,7 @@ from sqlmodel import Session, select
 from app.cli import main
 from app.db import make_engine, migrate
 from app.jobs import queue
-from app.models import IdempotencyRecord, Job, Result, Well, WellSnapshot
+from app.models import IdempotencyRecord, Job, Result, ResultPayload, Well, WellSnapshot
 
 
 def _populate(url: str) -> None:
@@ -27,11 +27,11 @@ def _populate(url: str) -> None:
                 parent_id=batch.id,
             )  # fmt: skip
             child.status = "succeeded"
-            session.add(
-                Result(job_id=child.id, well_id=well.id, kind="simulate",
-                       payload={"summary": {"loss_percent": 12.5}, "series": [1.0, None]},
-                       loss_percent=12.5, warnings=["w"])
-            )  # fmt: skip
+            session.add(Result(job_id=child.id, well_id=well.id, kind="simulate",
+                               loss_percent=12.5, warnings=["w"]))  # fmt: skip
+            session.flush()
+            payload = '{"summary":{"loss_percent":12.5},"series":[1.0,null]}'
+            session.add(ResultPayload(job_id=child.id, payload_json=payload))
         queue.inline_snapshot(session, "inline", {"x": 1})
         session.add(
             IdempotencyRecord(key="k", scope="POST /wells", request_hash="h" * 64,
@@ -51,8 +51,10 @@ def _rows(url: str) -> dict[str, list]:
                           for s in session.exec(select(WellSnapshot).order_by(WellSnapshot.id))],
             "jobs": sorted((j.id, j.parent_id, j.kind, j.status, j.snapshot_id, j.created_at)
                            for j in session.exec(select(Job))),
-            "results": [(r.job_id, r.payload, r.loss_percent, r.warnings)
+            "results": [(r.job_id, r.loss_percent, r.warnings)
                         for r in session.exec(select(Result).order_by(Result.id))],
+            "payloads": sorted((p.job_id, p.payload_json)
+                               for p in session.exec(select(ResultPayload))),
             "idempotency": [(r.key, r.body) for r in session.exec(select(IdempotencyRecord))],
         }  # fmt: skip
     engine.dispose()
@@ -89,7 +91,8 @@ def test_migrate_store_refuses_a_target_that_has_rows(tmp_path, pg_server, capsy
     assert main(["migrate-store", source, "--to", target]) == 2
     err = capsys.readouterr().err
     assert (
-        "is not empty (idempotency_records 1, wells 2, well_snapshots 3, jobs 3, results 2)" in err
+        "is not empty (idempotency_records 1, wells 2, well_snapshots 3, jobs 3, results 2, "
+        "result_payloads 2)" in err
     )
     assert len(_rows(target)["wells"]) == 2  # nothing copied twice
 

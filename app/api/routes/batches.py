@@ -2,18 +2,22 @@
 
 from __future__ import annotations
 
+import functools
+import json
+
 from fastapi import APIRouter, Request, Response
 from fastapi.responses import PlainTextResponse
 from sqlmodel import Session, col, select
 
 from app.api.deps import IdempotencyKey, SessionDep, SettingsDep, body_hash, idempotent
+from app.api.raw_json import json_response
 from app.api.routes.analyses import model_errors, validated_options
 from app.api.routes.jobs import get_job
 from app.csv_io import csv_text
 from app.jobs import queue
-from app.models import Job, Result, Well, WellSnapshot
+from app.models import Job, Result, Well, WellSnapshot, json_text
 from app.problems import Problem, field_error
-from app.schemas import BatchCreate, BatchPublic, BatchRow
+from app.schemas import BatchCreate, BatchPublic
 
 router = APIRouter(prefix="/batches", tags=["batches"])
 
@@ -128,59 +132,78 @@ def _get_batch(session: Session, batch_id: str) -> Job:
     return job
 
 
-def _ranking_key(row: BatchRow):
+def _ranking_key(row: dict):
     # Largest saving first; wells without a figure last, then by loss (largest first).
-    saving = row.yearly_saving
-    loss = row.loss_percent
-    return (saving is None, -(saving or 0.0), loss is None, -(loss or 0.0), row.well_name)
+    saving = row["yearly_saving"]
+    loss = row["loss_percent"]
+    return (saving is None, -(saving or 0.0), loss is None, -(loss or 0.0), row["well_name"])
+
+
+# The batch view's columns: job state, the snapshot's name and the result's summary columns
+# (never the payload, so a finished child costs what a queued one does).
+_ROW_COLUMNS = {
+    "job_id": Job.id, "kind": Job.kind, "status": Job.status, "progress": Job.progress,
+    "error": Job.error, "well_id": WellSnapshot.well_id, "well_name": WellSnapshot.name,
+    "loss_percent": Result.loss_percent,
+    "recommended_centre_distance": Result.recommended_centre_distance,
+    "centre_distance_move": Result.centre_distance_move,
+    "yearly_saving": Result.yearly_saving,
+    "warnings": json_text(Result.warnings),  # decoded only when the view is built
+    "recommendation_status": Result.status, "yearly_saving_low": Result.yearly_saving_low,
+    "yearly_saving_high": Result.yearly_saving_high,
+}  # fmt: skip
+_CHILDREN = (
+    select(*_ROW_COLUMNS.values())
+    .join(WellSnapshot, col(WellSnapshot.id) == col(Job.snapshot_id))
+    .outerjoin(Result, col(Result.job_id) == col(Job.id))
+)
+
+
+def _batch_records(session: Session, batch: Job) -> tuple:
+    """The batch's state and its children's rows as plain values: cheap to fetch and compare.
+
+    Core rows (no ORM bookkeeping): a batch has up to BDS_MAX_BATCH_SIZE children.
+    """
+    head = (batch.id, batch.status, batch.progress, batch.created_at, batch.finished_at)
+    children = session.connection().execute(_CHILDREN.where(Job.parent_id == batch.id))
+    return head, tuple(tuple(child) for child in children)
+
+
+def _batch_model(records: tuple) -> BatchPublic:
+    (batch_id, status, progress, created_at, finished_at), children = records
+    rows = [dict(zip(_ROW_COLUMNS, child, strict=True)) for child in children]
+    counts: dict[str, int] = {}
+    for row in rows:
+        counts[row["status"]] = counts.get(row["status"], 0) + 1
+        row["warnings"] = json.loads(row["warnings"]) if row["warnings"] else []
+    rows.sort(key=_ranking_key)
+    return BatchPublic.model_validate(
+        {
+            "id": batch_id,
+            "status": status,
+            "progress": progress,
+            "counts": counts,
+            "created_at": created_at,
+            "finished_at": finished_at,
+            "rows": rows,
+        }
+    )
+
+
+@functools.lru_cache(maxsize=16)
+def _batch_json(records: tuple) -> str:
+    """A batch's JSON: a pure function of its records, so the clients polling it between two
+    changes of the batch get it without it being built again."""
+    return _batch_model(records).model_dump_json()
 
 
 def batch_view(session: Session, batch: Job) -> dict:
-    children = session.exec(
-        select(Job, WellSnapshot, Result)
-        .join(WellSnapshot, col(WellSnapshot.id) == col(Job.snapshot_id))
-        .outerjoin(Result, col(Result.job_id) == col(Job.id))
-        .where(Job.parent_id == batch.id)
-    ).all()
-    rows, counts = [], {}
-    for job, snapshot, result in children:
-        counts[job.status] = counts.get(job.status, 0) + 1
-        figures = {}
-        if result is not None:
-            figures = {
-                "loss_percent": result.loss_percent,
-                "recommended_centre_distance": result.recommended_centre_distance,
-                "centre_distance_move": result.centre_distance_move,
-                "yearly_saving": result.yearly_saving,
-                "warnings": result.warnings,
-            }
-        rows.append(
-            BatchRow(
-                job_id=job.id,
-                well_id=snapshot.well_id,
-                well_name=snapshot.name,
-                kind=job.kind,
-                status=job.status,
-                progress=job.progress,
-                error=job.error,
-                **figures,
-            )  # fmt: skip
-        )
-    rows.sort(key=_ranking_key)
-    return BatchPublic(
-        id=batch.id,
-        status=batch.status,
-        progress=batch.progress,
-        counts=counts,
-        created_at=batch.created_at,
-        finished_at=batch.finished_at,
-        rows=rows,
-    ).model_dump(mode="json")
+    return _batch_model(_batch_records(session, batch)).model_dump(mode="json")
 
 
 @router.get("/{batch_id}", response_model=BatchPublic, summary="Batch status and summary")
-def read_batch(batch_id: str, session: SessionDep) -> dict:
-    return batch_view(session, _get_batch(session, batch_id))
+def read_batch(batch_id: str, session: SessionDep) -> Response:
+    return json_response(_batch_json(_batch_records(session, _get_batch(session, batch_id))))
 
 
 @router.get(

@@ -13,6 +13,7 @@ from app import chart_units, charts
 from app.api.deps import SessionDep
 from app.api.routes.jobs import get_job, get_result
 from app.problems import Problem
+from app.results import load_payload
 
 router = APIRouter(prefix="/jobs/{job_id}/charts", tags=["charts"])
 
@@ -27,8 +28,9 @@ def list_charts(job_id: str, session: SessionDep) -> dict:
     ``views``: the chart boxes a page should draw, in order, with their default options (a
     chart that cannot apply has no view)."""
     result = get_result(session, get_job(session, job_id))
-    names = charts.available(result.kind, result.payload)
-    missing = charts.missing(result.kind, result.payload)
+    payload = load_payload(session, result.job_id) or {}
+    names = charts.available(result.kind, payload)
+    missing = charts.missing(result.kind, payload)
     base = f"/api/v1/jobs/{job_id}/charts"
     return {
         "charts": [{"name": n, "href": f"{base}/{n}"} for n in names],
@@ -43,7 +45,7 @@ def list_charts(job_id: str, session: SessionDep) -> dict:
                 "wide": v.wide,
                 "tall": v.tall,
             }
-            for v in charts.views(result.kind, result.payload)
+            for v in charts.views(result.kind, payload)
         ],  # fmt: skip
     }
 
@@ -65,8 +67,9 @@ def read_chart(
         raise Problem(404, f"unknown chart {chart!r}; known: {sorted(charts.CHARTS)}")
     options = {k: v for k, v in (("measure", measure), ("span", span)) if v is not None}
     result = get_result(session, get_job(session, job_id))
+    payload = load_payload(session, result.job_id) or {}
     try:
-        figure = charts.figure(result.kind, result.payload, chart, **options)
+        figure = charts.figure(result.kind, payload, chart, **options)
     except charts.ChartOptionError as exc:
         raise Problem(422, str(exc)) from None
     except KeyError:

@@ -6,7 +6,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Query, Request
 from fastapi.concurrency import run_in_threadpool
-from fastapi.responses import StreamingResponse
+from fastapi.responses import Response, StreamingResponse
 from sqlalchemy.engine import Engine
 from sqlmodel import Session, col, select
 from starlette.background import BackgroundTask
@@ -14,9 +14,11 @@ from starlette.background import BackgroundTask
 from app.api.deps import PageKey, SessionDep
 from app.api.paging import Order, decode_token, encode_token
 from app.api.progress_streams import ProgressHub
+from app.api.raw_json import json_response, with_member
 from app.jobs import queue
 from app.models import TERMINAL_STATES, Job, Result, WellSnapshot
 from app.problems import Problem
+from app.results import payload_text
 from app.schemas import MAX_ROW_ID, JobPage, JobPublic, ResultPublic
 from app.security import client_address
 
@@ -97,12 +99,16 @@ def get_result(session: Session, job: Job) -> Result:
 
 
 @router.get("/{job_id}/result", response_model=ResultPublic, summary="A finished job's result")
-def read_result(job_id: str, session: SessionDep) -> dict:
+def read_result(job_id: str, session: SessionDep) -> Response:
     result = get_result(session, get_job(session, job_id))
     snapshot = session.get(WellSnapshot, result.snapshot_id) if result.snapshot_id else None
     data = result.model_dump()
+    data["recommendation_status"] = data.pop("status")
     data["inputs"] = snapshot.config if snapshot else {}
-    return ResultPublic.model_validate(data).model_dump(mode="json")
+    data["payload"] = {}
+    head = ResultPublic.model_validate(data).model_dump_json(exclude={"payload"})
+    text = payload_text(session, result.job_id) or "{}"
+    return json_response(with_member(head, "payload", text))
 
 
 @router.get(

@@ -7,6 +7,8 @@ client's (412 when the well moved on meanwhile, 428 when ``BDS_REQUIRE_IF_MATCH`
 
 from __future__ import annotations
 
+import functools
+import json
 from collections.abc import Callable
 from typing import Annotated, Any, Literal
 
@@ -28,10 +30,11 @@ from app.api.deps import (
     idempotent,
 )
 from app.api.paging import Order, decode_token, encode_token
+from app.api.raw_json import json_response, with_member
 from app.config import Settings
 from app.csv_io import CsvImportError, checked_configs, read_csv, template_csv, wells_to_csv
 from app.db import json_array_contains
-from app.models import Well, utcnow
+from app.models import Well, fleet_values, json_text, utcnow
 from app.problems import Problem, validation_errors
 from app.schemas import (
     SortKey,
@@ -110,10 +113,10 @@ def list_wells(
     name: Annotated[str | None, Query(description="Name contains (case-insensitive)")] = None,
     field: Annotated[str | None, Query(description="Oil field equals")] = None,
     tag: Annotated[str | None, Query(description="Has this tag")] = None,
-) -> dict:
+) -> Response:
     order = _ORDERS[sort]
     filters = {"name": name, "field": field, "tag": tag}
-    query = _filtered(session, select(Well), name, field, tag)
+    query = _filtered(session, select(*_LISTED), name, field, tag)
     if page_token:
         query = query.where(order.after(*decode_token(page_token, order, filters, page_key)))
     rows = session.exec(query.order_by(*order.order_by()).limit(page_size + 1)).all()
@@ -123,7 +126,32 @@ def list_wells(
         last = items[-1]
         value = _SORT_VALUES[sort.lstrip("-")](last)
         token = encode_token(order, filters, order.row_key(value, last.id), page_key)
-    return {"items": [_public(w) for w in items], "next_page_token": token}
+    return json_response(_well_page_json(tuple(map(_frozen, items)), token))
+
+
+# The list reads every WellPublic column and the configuration as its stored JSON text.
+_LISTED_FIELDS = tuple(name for name in WellPublic.model_fields if name != "config")
+_LISTED = (*(getattr(Well, name) for name in _LISTED_FIELDS),
+           json_text(Well.config).label("config_json"))  # fmt: skip
+
+
+def _frozen(row) -> tuple:
+    return tuple(tuple(value) if isinstance(value, list) else value for value in row)  # tags
+
+
+@functools.lru_cache(maxsize=16)
+def _well_page_json(items: tuple[tuple, ...], token: str | None) -> str:
+    """A page of wells: a pure function of its rows, so repeated listings between two changes
+    of those wells are not built again."""
+    listed = ",".join(_public_json(item) for item in items)
+    return f'{{"items":[{listed}],"next_page_token":{json.dumps(token)}}}'
+
+
+def _public_json(item: tuple) -> str:
+    *values, config = item
+    fields = {**dict(zip(_LISTED_FIELDS, values, strict=True)), "config": {}}
+    head = WellPublic.model_validate(fields).model_dump_json(exclude={"config"})
+    return with_member(head, "config", config)
 
 
 @router.post("", status_code=201, response_model=WellPublic, summary="Create a well")
@@ -162,7 +190,7 @@ def _stored_config(config: dict) -> dict:
 
 
 @router.get("/template.csv", response_class=PlainTextResponse, summary="CSV import template")
-def csv_template() -> Response:
+async def csv_template() -> Response:
     headers = {"Content-Disposition": 'attachment; filename="wells-template.csv"'}
     return Response(template_csv(), media_type=CSV_MEDIA, headers=headers)
 
@@ -290,6 +318,8 @@ def _write(
         if precondition is not None and not precondition.matches(well.version):
             raise precondition.refusal(well)
         values = new_values(well)
+        if "config" in values:  # a Core UPDATE: the ORM event that copies them does not run
+            values.update(fleet_values(values["config"]))
         written = session.exec(
             update(Well)
             .where(col(Well.id) == well_id, col(Well.version) == well.version)
