@@ -21,6 +21,7 @@ from app.display import show
 from app.field_text import CHOICE_LABELS, FIELD_TEXT, UNIT_OVERRIDES
 from app.models import Job, Result, Well, json_text
 from app.recommendation import STATUS_ORDER, VISIT_STATUSES, fleet_figures
+from app.results import is_outdated, model_version_of
 from app.schemas import WellConfig
 from bds_model.cards import card_shape_names
 from bds_model.pumping_units import unit_ratings
@@ -88,6 +89,17 @@ class FleetRow:
     trial_warnings: int = 0
     # the model version of the latest result; None for results stored before versions existed
     model_version: str | None = None
+
+    @property
+    def outdated(self) -> bool:
+        """Its latest result was computed by an older model (figures not today's model's)."""
+        return self.job_id is not None and self.loss_percent is not None and (
+            is_outdated(self.model_version)
+        )
+
+    @property
+    def shown_model_version(self) -> str:
+        return model_version_of(self.model_version)
 
     @property
     def needs_visit(self) -> bool:

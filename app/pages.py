@@ -19,10 +19,11 @@ from app import chart_units, charts, display, page_views, paper_views
 from app.api.deps import SessionDep
 from app.models import Job, Result, Well, WellSnapshot
 from app.recommendation import STATUS_LABELS, recommendation_view
-from app.results import load_payload, recommendation_of
+from app.results import is_outdated, load_payload, model_version_of, recommendation_of
 from app.schemas import WellConfig, example_wells, parse_row_id
 from bds_model import presets
 from bds_model.well import well_summary
+from bds_model.version import MODEL_VERSION
 
 TEMPLATES = Jinja2Templates(directory=Path(__file__).parent / "templates")
 REPORT_KINDS = ("full_report", "recommend")
@@ -194,6 +195,9 @@ def _card_context(request: Request, well: Well, result: Result, snapshot) -> dic
         "current_version": well.version,
         "stale": version is not None and version != well.version,
         "config": config,
+        "model_version": model_version_of(result.model_version),
+        "outdated": is_outdated(result.model_version),
+        "current_model_version": MODEL_VERSION,
     }
 
 

@@ -16,6 +16,10 @@ from dataclasses import dataclass
 from sqlmodel import Session, select
 
 from app.models import ResultPayload
+from bds_model.version import MODEL_VERSION
+
+# Results stored before payloads recorded a model version were all computed by model 1.
+UNRECORDED_MODEL_VERSION = "1"
 
 # The bulky part of a recommendation: every evaluated preload with its energy figures.
 RECOMMENDATION_POINTS = "points"
@@ -37,6 +41,16 @@ def recommendation_of(payload: dict | None) -> dict | None:
         return payload.get("result")
     section = (payload.get("sections") or {}).get("recommend")
     return section.get("result") if section else None
+
+
+def model_version_of(recorded: str | None) -> str:
+    """The model version that computed a stored result (``recorded`` is its column)."""
+    return recorded or UNRECORDED_MODEL_VERSION
+
+
+def is_outdated(recorded: str | None) -> bool:
+    """The result was computed by another model version than this server runs."""
+    return model_version_of(recorded) != MODEL_VERSION
 
 
 def _number(value) -> float | None:

@@ -301,7 +301,13 @@ class ResultPublic(BaseModel):
     )
     yearly_saving_low: float | None = Field(None, description="[currency/yr]")
     yearly_saving_high: float | None = Field(None, description="[currency/yr]")
-    model_version: str | None = None
+    model_version: str = Field(
+        description='Model version that computed it ("1": stored before versions were recorded)'
+    )
+    outdated: bool = Field(
+        description="Computed by an older model than this server runs: its figures are not "
+        "today's model's (run the analysis again)"
+    )
     created_at: datetime
     payload: dict[str, Any]
 
@@ -351,6 +357,12 @@ class BatchRow(BaseModel):
     )
     yearly_saving_low: float | None = Field(None, description="[currency/yr]")
     yearly_saving_high: float | None = Field(None, description="[currency/yr]")
+    model_version: str | None = Field(
+        None, description='Model version of the result ("1": stored before versions were recorded)'
+    )
+    outdated: bool | None = Field(
+        None, description="The result was computed by an older model than this server runs"
+    )
 
 
 class BatchPublic(BaseModel):

@@ -17,13 +17,15 @@ from app.csv_io import csv_text
 from app.jobs import queue
 from app.models import Job, Result, Well, WellSnapshot, json_text
 from app.problems import Problem, field_error
+from app.results import is_outdated, model_version_of
 from app.schemas import BatchCreate, BatchPublic
 
 router = APIRouter(prefix="/batches", tags=["batches"])
 
 SUMMARY_COLUMNS = (
-    "rank", "well_id", "well_name", "kind", "status", "loss_percent",
-    "recommended_centre_distance", "centre_distance_move", "yearly_saving", "job_id", "error",
+    "rank", "well_id", "well_name", "kind", "status", "recommendation_status", "loss_percent",
+    "recommended_centre_distance", "centre_distance_move", "yearly_saving", "yearly_saving_low",
+    "yearly_saving_high", "model_version", "job_id", "error",
 )  # fmt: skip
 
 
@@ -150,7 +152,8 @@ _ROW_COLUMNS = {
     "yearly_saving": Result.yearly_saving,
     "warnings": json_text(Result.warnings),  # decoded only when the view is built
     "recommendation_status": Result.status, "yearly_saving_low": Result.yearly_saving_low,
-    "yearly_saving_high": Result.yearly_saving_high,
+    "yearly_saving_high": Result.yearly_saving_high, "model_version": Result.model_version,
+    "result_id": Result.id,
 }  # fmt: skip
 _CHILDREN = (
     select(*_ROW_COLUMNS.values())
@@ -176,6 +179,9 @@ def _batch_model(records: tuple) -> BatchPublic:
     for row in rows:
         counts[row["status"]] = counts.get(row["status"], 0) + 1
         row["warnings"] = json.loads(row["warnings"]) if row["warnings"] else []
+        if row.pop("result_id") is not None:
+            row["outdated"] = is_outdated(row["model_version"])
+            row["model_version"] = model_version_of(row["model_version"])
     rows.sort(key=_ranking_key)
     return BatchPublic.model_validate(
         {

@@ -18,7 +18,7 @@ from app.api.raw_json import json_response, with_member
 from app.jobs import queue
 from app.models import TERMINAL_STATES, Job, Result, WellSnapshot
 from app.problems import Problem
-from app.results import payload_text
+from app.results import is_outdated, model_version_of, payload_text
 from app.schemas import MAX_ROW_ID, JobPage, JobPublic, ResultPublic
 from app.security import client_address
 
@@ -104,6 +104,8 @@ def read_result(job_id: str, session: SessionDep) -> Response:
     snapshot = session.get(WellSnapshot, result.snapshot_id) if result.snapshot_id else None
     data = result.model_dump()
     data["recommendation_status"] = data.pop("status")
+    data["model_version"] = model_version_of(result.model_version)
+    data["outdated"] = is_outdated(result.model_version)
     data["inputs"] = snapshot.config if snapshot else {}
     data["payload"] = {}
     head = ResultPublic.model_validate(data).model_dump_json(exclude={"payload"})
