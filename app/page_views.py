@@ -93,8 +93,10 @@ class FleetRow:
     @property
     def outdated(self) -> bool:
         """Its latest result was computed by an older model (figures not today's model's)."""
-        return self.job_id is not None and self.loss_percent is not None and (
-            is_outdated(self.model_version)
+        return (
+            self.job_id is not None
+            and self.loss_percent is not None
+            and (is_outdated(self.model_version))
         )
 
     @property

@@ -22,8 +22,8 @@ from app.recommendation import STATUS_LABELS, recommendation_view
 from app.results import is_outdated, load_payload, model_version_of, recommendation_of
 from app.schemas import WellConfig, example_wells, parse_row_id
 from bds_model import presets
-from bds_model.well import well_summary
 from bds_model.version import MODEL_VERSION
+from bds_model.well import well_summary
 
 TEMPLATES = Jinja2Templates(directory=Path(__file__).parent / "templates")
 REPORT_KINDS = ("full_report", "recommend")
