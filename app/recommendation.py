@@ -99,6 +99,17 @@ class RecommendationView:
     warnings_trials: tuple[TrialWarnings, ...]
     model_version: str | None
     numbers: dict = field(default_factory=dict)  # SI values for sorting and tests
+    # The recommended setting uses more energy than today's (a tightening for safety): the
+    # saving lines then read as the extra energy and cost, positive.
+    saving_is_cost: bool = False
+
+    @property
+    def energy_label(self) -> str:
+        return "Extra energy (safety)" if self.saving_is_cost else "Energy saved"
+
+    @property
+    def money_label(self) -> str:
+        return "Extra cost (safety)" if self.saving_is_cost else "Money saved"
 
 
 def _band_text(values, kind: str, system: str) -> str | None:
@@ -273,6 +284,8 @@ def recommendation_view(rec: dict, economics: dict | None, system: str) -> Recom
     loss_day, cost_day, cost_barrel = _daily(rec, economics, system)
     current_band = rec.get("loss_band_current") or [None, rec.get("current_loss_percent"), None]
     rec_band = rec.get("loss_band_recommended") or [None, rec.get("loss_percent"), None]
+    is_cost = (_triple(money)[1] or 0.0) < 0.0 or (_triple(energy)[1] or 0.0) < 0.0
+    shown_energy, shown_money = (_as_cost(energy), _as_cost(money)) if is_cost else (energy, money)
     return RecommendationView(
         system=display.system_of(system),
         status=status,
@@ -294,8 +307,10 @@ def recommendation_view(rec: dict, economics: dict | None, system: str) -> Recom
         current_preload=_opt(rec.get("current_preload"), "force", system),
         loss_now=_band_text(current_band, "percent", system),
         loss_recommended=_band_text(rec_band, "percent", system),
-        energy_saving=_band_text(energy, "energy_year", system),
-        money_saving=_money_band(money, currency) if currency or _triple(money)[1] else None,
+        energy_saving=_band_text(shown_energy, "energy_year", system),
+        money_saving=_money_band(shown_money, currency)
+        if currency or _triple(money)[1]
+        else None,
         saving_note=_saving_note(saving),
         loss_day=loss_day,
         cost_day=cost_day,
@@ -314,7 +329,16 @@ def recommendation_view(rec: dict, economics: dict | None, system: str) -> Recom
             "saving_mid": _triple(money)[1],
             "energy_mid": _triple(energy)[1],
         },
+        saving_is_cost=is_cost,
     )
+
+
+def _as_cost(values) -> list:
+    """A negative saving [low, mid, high] as the positive extra [low, mid, high]."""
+    low, mid, high = (None if v is None else -v for v in _triple(values))
+    if low is not None and high is not None:
+        low, high = min(low, high), max(low, high)
+    return [low, mid, high]
 
 
 def _opt(value, kind: str, system: str) -> str | None:
@@ -341,8 +365,8 @@ def card_text(view: RecommendationView) -> str:
         ("Centre distance", view.centre_distance),
         ("Loss now", view.loss_now),
         ("Loss after", view.loss_recommended),
-        ("Energy saved", view.energy_saving),
-        ("Money saved", view.money_saving),
+        (view.energy_label, view.energy_saving),
+        (view.money_label, view.money_saving),
         (
             "Belt loss now",
             " · ".join(x for x in (view.loss_day, view.cost_day, view.cost_barrel) if x),

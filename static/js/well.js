@@ -111,9 +111,7 @@
       holder.appendChild(figure);
       draws.push(BDS.drawChart(box, `jobs/${jobId}/charts/${name}${query}`));
     }
-    const missing = listing.missing || [];
-    $("charts-missing").textContent = missing.length
-      ? `Not drawn for this result: ${missing.map((m) => `${m.name.replace(/_/g, " ")} (${m.reason})`).join("; ")}` : "";
+    // charts that cannot apply are not drawn; why is in the listing's `missing` (API only)
     await Promise.all(draws);
   }
 

@@ -249,7 +249,9 @@ def test_card_well_report_draws_every_listed_chart_and_no_empty_box(ui, screensh
     )
     assert "reducer rating" in legend_names(ui, "#chart-gearbox-torque")
     assert "this well" in legend_names(ui, "#chart-harmonic-margin")
-    expect(ui.locator("#charts-missing")).to_contain_text("amplitude frequency")
+    # what cannot apply is named in the API's listing only, not on the page
+    assert "amplitude_frequency" in {m["name"] for m in listing["missing"]}
+    expect(ui.locator("#results")).not_to_contain_text("amplitude frequency")
     shoot(ui, screenshot_dir, "well-card-report")
 
 

@@ -58,6 +58,16 @@ def test_contract_payload_shows_gauge_readings_in_lbf_and_the_binding_constraint
     assert "Binding constraint: start-up slip time" in text and install.value in text
 
 
+def test_a_tightening_that_costs_energy_reads_as_an_extra_cost_not_a_negative_saving():
+    rec = with_contract(_legacy_rec(yearly_energy_saving=-200.0, yearly_money_saving=-14.0))
+    view = recommendation_view(rec, {"currency": "USD"}, "si")
+    assert view.saving_is_cost and view.money_label == "Extra cost (safety)"
+    assert view.money_saving == "14 USD/yr (7 to 21)"  # [low, mid, high] of the extra cost
+    assert view.energy_saving.startswith("200 kWh/yr")
+    assert "Extra energy (safety): 200 kWh/yr" in card_text(view)
+    assert not recommendation_view(with_contract(_legacy_rec()), {}, "si").saving_is_cost
+
+
 def test_gauge_readings_invert_to_the_recommended_tension():
     rec = with_contract(_legacy_rec())
     f = rec["field"]
