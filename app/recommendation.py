@@ -308,9 +308,7 @@ def recommendation_view(rec: dict, economics: dict | None, system: str) -> Recom
         loss_now=_band_text(current_band, "percent", system),
         loss_recommended=_band_text(rec_band, "percent", system),
         energy_saving=_band_text(shown_energy, "energy_year", system),
-        money_saving=_money_band(shown_money, currency)
-        if currency or _triple(money)[1]
-        else None,
+        money_saving=_money_band(shown_money, currency) if currency or _triple(money)[1] else None,
         saving_note=_saving_note(saving),
         loss_day=loss_day,
         cost_day=cost_day,
