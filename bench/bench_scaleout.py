@@ -149,6 +149,7 @@ def _timed_batch(executor, workers, n_wells, url, scheduler, worker_pids) -> Run
         dask_scheduler=scheduler,
         load_examples=False,
         poll_interval=0.05,
+        allowed_hosts=["testserver"],  # the Host of Starlette's test client
     )
     migrate(url)
     app = create_app(settings)

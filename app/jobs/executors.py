@@ -369,7 +369,8 @@ class ProcessExecutor(ExecutorHandle):
 
 
 def _dask_warm_up_plugin():
-    """A worker plugin for every Dask worker, also later joiners: lower priority, kernels loaded."""
+    """A worker plugin for every Dask worker, also later joiners: lower priority, one BLAS
+    thread, kernels loaded."""
     from distributed.diagnostics.plugin import WorkerPlugin
 
     class WarmUp(WorkerPlugin):
@@ -381,6 +382,7 @@ def _dask_warm_up_plugin():
             if hasattr(os, "setpriority"):
                 current = os.getpriority(os.PRIO_PROCESS, 0)
                 os.setpriority(os.PRIO_PROCESS, 0, max(current, WORKER_NICENESS))
+            one_blas_thread()  # as in the process pool: OpenBLAS's threads only spin here
             warm_up()
 
     return WarmUp()
