@@ -95,12 +95,12 @@ def show(value: float | None, kind: str, system: str, *, unit: bool = True, sign
     return f"{text} {shown.symbol}" if unit and text != "—" else text
 
 
-def show_range(pair, kind: str, system: str) -> str:
+def show_range(pair, kind: str, system: str, unit: bool = True) -> str:
     """``"120–180 lbf"`` from an SI ``[low, high]`` (``—`` when missing)."""
     if not pair or None in pair:
         return "—"
     low, high = (show(v, kind, system, unit=False) for v in pair)
-    return f"{low}–{high} {unit_of(kind, system)}"
+    return f"{low}–{high} {unit_of(kind, system)}" if unit else f"{low}–{high}"
 
 
 def money(value: float | None, currency: str, digits: int = 0, per: str = "/yr") -> str:

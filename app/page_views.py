@@ -20,7 +20,7 @@ from app.csv_safe import csv_text
 from app.display import show
 from app.field_text import CHOICE_LABELS, FIELD_TEXT, UNIT_OVERRIDES
 from app.models import Job, Result, Well, json_text
-from app.recommendation import STATUS_ORDER, VISIT_STATUSES, fleet_figures
+from app.recommendation import GAUGE_KEYS, STATUS_ORDER, VISIT_STATUSES, fleet_figures
 from app.results import is_outdated, model_version_of
 from app.schemas import WellConfig
 from bds_model.cards import card_shape_names
@@ -58,6 +58,15 @@ FLEET_CSV = (
     ("move", "move", "distance"), ("yearly saving", "yearly_saving", "money"),
     ("yearly saving low", "saving_low", "money"), ("yearly saving high", "saving_high", "money"),
     ("energy saving [kWh/yr]", "energy_saving", "energy_year"), ("currency", "currency", None),
+    ("deflection force new low", "deflection_force_install", "force_precise:0"),
+    ("deflection force new high", "deflection_force_install", "force_precise:1"),
+    ("deflection force check low", "deflection_force_check", "force_precise:0"),
+    ("deflection force check high", "deflection_force_check", "force_precise:1"),
+    ("test deflection", "test_deflection", "deflection"),
+    ("span frequency new low", "span_frequency_install", "frequency:0"),
+    ("span frequency new high", "span_frequency_install", "frequency:1"),
+    ("span frequency check low", "span_frequency_check", "frequency:0"),
+    ("span frequency check high", "span_frequency_check", "frequency:1"),
     ("last run", "status", None), ("warnings", "warnings", None),
 )  # fmt: skip
 
@@ -89,6 +98,13 @@ class FleetRow:
     trial_warnings: int = 0
     # the model version of the latest result; None for results stored before versions existed
     model_version: str | None = None
+    # gauge readings per belt (low, high): deflection force [N] new / run-in check at the test
+    # deflection [m], span frequency [Hz] new / check
+    deflection_force_install: tuple[float, float] | None = None
+    deflection_force_check: tuple[float, float] | None = None
+    span_frequency_install: tuple[float, float] | None = None
+    span_frequency_check: tuple[float, float] | None = None
+    test_deflection: float | None = None
 
     @property
     def outdated(self) -> bool:
@@ -196,6 +212,8 @@ def _fleet_row(values: dict, job_id: str | None, job_status: str | None) -> Flee
         saving_high=high,
         energy_saving=figures.get("energy"),
         trial_warnings=figures.get("trial_warnings", 0),
+        test_deflection=figures.get("test_deflection"),
+        **{key: figures.get(key) for key in GAUGE_KEYS},
     )
 
 
@@ -210,8 +228,19 @@ def sorted_fleet(rows: list[FleetRow]) -> list[FleetRow]:
     return sorted(rows, key=lambda r: (r.yearly_saving is None, -(r.yearly_saving or 0.0), r.id))
 
 
+def _split_kind(kind: str | None) -> tuple[str | None, int | None]:
+    """``"force:1"``: the display kind of element 1 of a (low, high) attribute."""
+    if kind and ":" in kind:
+        name, index = kind.split(":")
+        return name, int(index)
+    return kind, None
+
+
 def _csv_value(row: FleetRow, attribute: str, kind: str | None, system: str):
     value = getattr(row, attribute)
+    kind, index = _split_kind(kind)
+    if index is not None and value is not None:
+        value = value[index]
     if attribute == "warnings":
         return " | ".join(value)
     if kind == "money":
@@ -227,6 +256,7 @@ def fleet_csv(rows: list[FleetRow], system: str = "si") -> str:
     cells, app.csv_safe)."""
     header = []
     for name, _, kind in FLEET_CSV:
+        kind, _ = _split_kind(kind)
         unit = display.unit_of(kind, system) if kind not in (None, "money", "percent") else ""
         unit = unit if kind != "energy_year" else ""
         header.append(f"{name} [{unit}]" if unit else name)

@@ -41,7 +41,9 @@ def _num(value, digits: int = 2, scale: float = 1.0) -> str:
 
 
 TEMPLATES.env.filters["num"] = _num
-TEMPLATES.env.globals.update(show=display.show, money=display.money, unit_of=display.unit_of)
+TEMPLATES.env.globals.update(
+    show=display.show, show_range=display.show_range, money=display.money, unit_of=display.unit_of
+)
 
 
 def units_of(request: Request) -> str:

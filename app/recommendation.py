@@ -394,10 +394,27 @@ def fleet_figures(rec: dict) -> dict:
     energy = _triple(saving.get("energy") or [None, rec.get("yearly_energy_saving"), None])
     status = rec.get("status") or (None if rec.get("feasible", True) else "infeasible")
     trials = sum(1 for group in _trial_groups(rec) if group[1])
+    fld = rec.get("field") or {}
     return {
         "status": status,
         "saving": money,
         "energy": energy[1],
         "warnings_current": tuple(rec.get("warnings_current") or ()),
         "trial_warnings": trials,
+        # the crew's readings per belt: deflection force [N] (new, run-in check) at the test
+        # deflection [m], span frequency [Hz] (new, check); None in payloads without them
+        **{key: _pair(fld.get(key)) for key in GAUGE_KEYS},
+        "test_deflection": _finite(fld.get("test_deflection")),
     }
+
+
+GAUGE_KEYS = (
+    "deflection_force_install", "deflection_force_check",
+    "span_frequency_install", "span_frequency_check",
+)  # fmt: skip
+
+
+def _pair(values) -> tuple[float, float] | None:
+    low, high = (list(values or []) + [None, None])[:2]
+    low, high = _finite(low), _finite(high)
+    return None if low is None or high is None else (low, high)

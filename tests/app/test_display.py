@@ -206,6 +206,9 @@ def test_fleet_csv_is_rounded_and_in_the_chosen_units():
         current_centre_distance=1.2987, loss_percent=0.7312345, recommended_centre_distance=1.2957,
         move=-0.003, yearly_saving=9.3612, currency="USD", status="succeeded", job_id="j",
         rec_status="tighten", saving_low=4.1, saving_high=14.2, energy_saving=104.2,
+        deflection_force_install=(52.51, 57.76), deflection_force_check=(35.01, 38.51),
+        test_deflection=0.01929, span_frequency_install=(21.16, 22.19),
+        span_frequency_check=(17.28, 18.12),
     )  # fmt: skip
     header, values = (line.split(",") for line in page_views.fleet_csv([row], "field").splitlines())
     record = dict(zip(header, values, strict=True))
@@ -216,6 +219,21 @@ def test_fleet_csv_is_rounded_and_in_the_chosen_units():
         zip(*(line.split(",") for line in page_views.fleet_csv([row]).splitlines()), strict=True)
     )
     assert si["motor [kW]"] == "22.4" and si["move [mm]"] == "-3.0"
+    # the crew's gauge readings per belt, in the chosen units
+    assert (si["deflection force new low [N]"], si["deflection force new high [N]"]) == (
+        "52.5", "57.8",
+    )  # fmt: skip
+    assert si["deflection force check low [N]"] == "35.0" and si["test deflection [mm]"] == "19.3"
+    assert si["span frequency new low [Hz]"] == "21.2"
+    assert record["deflection force new low [lbf]"] == "11.8"  # 52.51 N
+    assert record["test deflection [in]"] == "0.76"
+
+
+def test_fleet_figures_carry_the_gauge_readings_of_the_contract():
+    figures = fleet_figures(with_contract(_legacy_rec()))
+    low, high = figures["deflection_force_install"]
+    assert 0 < low < high and figures["test_deflection"] > 0
+    assert fleet_figures(_legacy_rec())["deflection_force_install"] is None  # older payloads
 
 
 # ---- editor fields ----------------------------------------------------------------------------
