@@ -25,6 +25,9 @@ from numba import njit
 # relies on isfinite)
 FAST = {"contract", "arcp", "reassoc", "nsz", "afn"}
 # nogil: thread-pool executors (inline, an in-process Dask cluster) run kernels in parallel
+# error_model is set on every function: numba otherwise inherits the caller's, and the first
+# caller to compile a shared leaf (a lookup) would fix its arithmetic for every other caller
+JIT = dict(cache=True, fastmath=FAST, nogil=True, error_model="python")
 
 # ---- state indices -------------------------------------------------------------------------
 I_DELTA, I_THETA2, I_OMEGA1, I_OMEGA2, I_U = 0, 1, 2, 3, 4
@@ -127,7 +130,7 @@ N_DIAG = 22
 STATUS_OK, STATUS_NONFINITE, STATUS_SLIDING_FAILURE = 0, 1, 2
 
 
-@njit(cache=True, fastmath=FAST, nogil=True)
+@njit(**JIT)
 def slip_angle_kernel(abs_s, F0, EA, span, R1, R2, mu, phi1, s_cap, guess):
     """Monotone Newton for α (see :func:`bds_model.belt.slip_angle`).
 
@@ -168,7 +171,7 @@ def slip_angle_kernel(abs_s, F0, EA, span, R1, R2, mu, phi1, s_cap, guess):
     return alpha, False, math.exp(mu * alpha), 1.0 / (span + alpha * R1), 1.0 / (span + alpha * R2)
 
 
-@njit(cache=True, fastmath=FAST, nogil=True)
+@njit(**JIT)
 def slip_angle_lookup(abs_s, p, span, R1, R2, mu, phi1):
     """α(|s|) by cubic Hermite interpolation of the node table appended to ``p``.
 
@@ -199,7 +202,7 @@ def slip_angle_lookup(abs_s, p, span, R1, R2, mu, phi1):
     return alpha, False, e, 1.0 / (span + alpha * R1), 1.0 / (span + alpha * R2)
 
 
-@njit(cache=True, fastmath=FAST, nogil=True)
+@njit(**JIT)
 def periodic_lookup(x, table):
     """Value and slope at angle x of a 2π-periodic function tabulated at x_i = 2π i/N.
 
@@ -224,7 +227,7 @@ def periodic_lookup(x, table):
     return value, d_dt / h
 
 
-@njit(cache=True, fastmath=FAST, nogil=True)
+@njit(**JIT)
 def _sign(x):
     if x > 0.0:
         return 1.0
@@ -234,7 +237,7 @@ def _sign(x):
 
 
 # ---- physics terms, inlined into the right-hand side ---------------------------------------
-INLINE = dict(cache=True, fastmath=FAST, nogil=True, inline="always")
+INLINE = dict(JIT, inline="always")
 
 
 @njit(**INLINE)
@@ -258,11 +261,15 @@ def belt_grip(p, omega1):
 
 
 @njit(**INLINE)
-def slip_angle_at(abs_s, scale, p, alpha_guess, span, R1, R2):
-    """(α, capped, e^{μα}, 1/(Lt + αR1), 1/(Lt + αR2)) at stretch |s| (Eq. 4-5, MODEL.md §5.1)."""
+def slip_angle_at(abs_s, scale, p, alpha_guess, span, R1, R2, tabulated):
+    """(α, capped, e^{μα}, 1/(Lt + αR1), 1/(Lt + αR2)) at stretch |s| (Eq. 4-5, MODEL.md §5.1).
+
+    From the node table when ``p`` has one (always when the compile-time ``tabulated`` is set),
+    else by Newton from the warm start in ``alpha_guess``.
+    """
     if scale != 1.0:
         abs_s = abs_s * scale
-    if p[P_TABLE_N] > 0.0:
+    if tabulated or p[P_TABLE_N] > 0.0:
         return slip_angle_lookup(abs_s, p, span, R1, R2, p[P_MU], p[P_PHI1])
     # warm start: α grows about in proportion to |s| (α ≈ 2EA|s|/(Lt F0 μ) while small)
     guess = alpha_guess[0]
@@ -306,21 +313,31 @@ def motor_torque(p, omega1):
 
 
 @njit(**INLINE)
+def synthetic_torque(t, p):
+    """Crank torque M_LT [N·m] of Eq. 22 at time t, with 1 − cos 2φ = 2 sin²φ (one sine)."""
+    sin_ph = math.sin(p[P_PHASE0] + p[P_OMEGA_F] * t)
+    return p[P_M0] + p[P_M1] * sin_ph + 2.0 * p[P_M2] * sin_ph * sin_ph
+
+
+@njit(**INLINE)
+def tabulated_torque(theta2, p, load_table):
+    """Crank torque M_LT [N·m] of Eq. 15, tabulated on the crank angle θc = θ2/i + θc0."""
+    M_LT, _ = periodic_lookup(theta2 / p[P_I_BOX] + p[P_THETA_C0], load_table)
+    return M_LT
+
+
+@njit(**INLINE)
 def crank_torque(t, y, p, load_table, cache):
     """Crank torque M_LT [N·m]: Eq. 22 in time or Eq. 15 tabulated on crank angle."""
     if p[P_LOAD_KIND] == LOAD_SYNTHETIC:
         # RK4 evaluates two stages at each of t + h/2 and t + h: reuse the load at a repeated t
         if t == cache[2]:
             return cache[3]
-        sin_ph = math.sin(p[P_PHASE0] + p[P_OMEGA_F] * t)
-        # Eq. 22 with 1 − cos 2φ = 2 sin²φ (one transcendental instead of two)
-        M_LT = p[P_M0] + p[P_M1] * sin_ph + 2.0 * p[P_M2] * sin_ph * sin_ph
+        M_LT = synthetic_torque(t, p)
         cache[2] = t
         cache[3] = M_LT
         return M_LT
-    theta_c = y[I_THETA2] / p[P_I_BOX] + p[P_THETA_C0]
-    M_LT, _ = periodic_lookup(theta_c, load_table)
-    return M_LT
+    return tabulated_torque(y[I_THETA2], p, load_table)
 
 
 @njit(**INLINE)
@@ -356,32 +373,22 @@ def torque_losses(F1, F2, omega1, omega2, p):
     return M1, M2, bend * arm, pull * arm
 
 
-def _make_rhs(field_losses: bool):
-    """The right-hand side with the field losses compiled in or out (see :func:`rhs_kernel`)."""
+def _make_core(field_losses: bool, tabulated: bool = False):
+    """The physics at one state, with the field losses compiled in or out (see :func:`rhs_kernel`).
 
-    @njit(cache=True, fastmath=FAST, nogil=True)
-    def rhs(t, y, p, load_table, j_table, alpha_guess, dy, diag):
-        """Right-hand side dy/dt at (t, y); fills ``dy`` and the diagnostics ``diag``.
+    The returned function is inlined into its callers: the array right-hand side and the RK4
+    drivers below. It returns (dy/dt as N_STATE values, the N_DIAG diagnostics); a driver that
+    needs only the derivatives leaves the diagnostics to dead-code elimination.
+    """
 
-        Notes
-        -----
-        MODEL.md §7: δ̇ = R1ω1 − R2ω2, θ̇2 = ω2,
-        J_es ω̇1 = M_ed(ω1) − R1 Fe + Q1f − M_brg,1 − M_TL,1,
-        J_bs ω̇2 = R2 Fe − M_bf + Q2f − ½ J_bs' ω2² − M_brg,2 − M_TL,2 (Eq. 1 with the C1' sign
-        corrected). Gross slip (§5.3): the stretch u sticks until |Fe| reaches Fe_max with u moving
-        outwards, then slides (u̇ = 0) and the slip power is |Fe| |δ̇ − u̇|. `extended` adds the
-        field losses of FIELD.md §2: the grip of F0 − m v², the slider creeping at v_creep + v_micro
-        while it sticks (u̇ = δ̇ − v_creep − v_micro), and the torque losses M_TL.
-        """
+    @njit(**INLINE)
+    def core(theta2, omega1, omega2, u, M_LT, p, j_table, alpha_guess):
         R1 = p[P_R1]
         R2 = p[P_R2]
         EA = p[P_EA]
         z = p[P_Z]
         F0 = p[P_F0]
         span = p[P_SPAN]
-        omega1 = y[I_OMEGA1]
-        omega2 = y[I_OMEGA2]
-        u = y[I_U]
         ddelta = R1 * omega1 - R2 * omega2
         grip, fe_max, u_max, scale = belt_grip(p, omega1)
 
@@ -391,7 +398,9 @@ def _make_rhs(field_losses: bool):
         utilisation = 0.0
         du = ddelta
         if field_losses:
-            _, _, _, inv1_u, inv2_u = slip_angle_at(abs(u), scale, p, alpha_guess, span, R1, R2)
+            _, _, _, inv1_u, inv2_u = slip_angle_at(
+                abs(u), scale, p, alpha_guess, span, R1, R2, tabulated
+            )
             f_u = z * EA * (inv1_u + inv2_u) * u
             if abs(f_u) > fe_max:
                 f_u = _sign(f_u) * fe_max
@@ -403,7 +412,7 @@ def _make_rhs(field_losses: bool):
             du = 0.0
         s = u + p[P_GAMMA] * du
         alpha, capped, e_mu_alpha, inv1, inv2 = slip_angle_at(
-            abs(s), scale, p, alpha_guess, span, R1, R2
+            abs(s), scale, p, alpha_guess, span, R1, R2, tabulated
         )
         K1 = z * EA * inv2
         K2 = z * EA * inv1
@@ -425,10 +434,10 @@ def _make_rhs(field_losses: bool):
             f_elastic = _sign(f_elastic) * fe_max
 
         M_ed = motor_torque(p, omega1)
-        M_bf = driven_load(crank_torque(t, y, p, load_table, alpha_guess), p)
+        M_bf = driven_load(M_LT, p)
 
         # driven-side inertia J_bs(θ2) and its derivative
-        J, dJdx = periodic_lookup(p[P_J_KAPPA] * y[I_THETA2] + p[P_J_X0], j_table)
+        J, dJdx = periodic_lookup(p[P_J_KAPPA] * theta2 + p[P_J_X0], j_table)
         dJ = dJdx * p[P_J_KAPPA]
 
         # Eq. 13 friction terms (paper fidelity only)
@@ -444,9 +453,6 @@ def _make_rhs(field_losses: bool):
         if p[P_BEARINGS] > 0.0:
             M_brg1, M_brg2 = bearing_torques(F1, F2, omega1, omega2, p)
 
-        dy[I_DELTA] = ddelta
-        dy[I_THETA2] = omega2
-        dy[I_U] = du
         P_L = M_bf * omega2
         P_slip = Fe * (ddelta - du)
         P_damp = (Fe - f_elastic) * du
@@ -456,15 +462,15 @@ def _make_rhs(field_losses: bool):
         P_tension = 0.0
         if field_losses:
             M_tl1, M_tl2, P_bend, P_tension = torque_losses(F1, F2, omega1, omega2, p)
-            dy[I_OMEGA1] = (M_ed - R1 * Fe - M_brg1 - M_tl1) * p[P_INV_J_ES]
-            dy[I_OMEGA2] = (R2 * Fe - M_bf - 0.5 * dJ * omega2 * omega2 - M_brg2 - M_tl2) / J
+            domega1 = (M_ed - R1 * Fe - M_brg1 - M_tl1) * p[P_INV_J_ES]
+            domega2 = (R2 * Fe - M_bf - 0.5 * dJ * omega2 * omega2 - M_brg2 - M_tl2) / J
             # creep is drawn from the motor here; gross slip is what slides beyond the slider
             P_s = Fe * v_creep
             P_micro = Fe * v_micro
             P_slip = Fe * (ddelta - v_creep - v_micro) if sliding else 0.0
         else:
-            dy[I_OMEGA1] = (M_ed - R1 * Fe + Q1f - M_brg1) * p[P_INV_J_ES]
-            dy[I_OMEGA2] = (R2 * Fe - M_bf + Q2f - 0.5 * dJ * omega2 * omega2 - M_brg2) / J
+            domega1 = (M_ed - R1 * Fe + Q1f - M_brg1) * p[P_INV_J_ES]
+            domega2 = (R2 * Fe - M_bf + Q2f - 0.5 * dJ * omega2 * omega2 - M_brg2) / J
             # the paper's a-posteriori creep estimate (Eq. 20), not drawn from the motor
             P_s = Fe * Fe * (R1 * omega1 + R2 * omega2) * p[P_INV_2ZEA]
             forward_input = P_L + P_s + P_slip + P_damp + P_brg
@@ -484,54 +490,84 @@ def _make_rhs(field_losses: bool):
             P_in_ext = forward_input
         else:
             P_in_ext = -P_L
-        dy[I_E_MOTOR] = M_ed * omega1
-        dy[I_E_LOAD] = P_L
-        dy[I_E_CREEP] = P_s
-        dy[I_E_SLIP] = P_slip
-        dy[I_E_DAMP] = P_damp
-        dy[I_E_BRG] = P_brg
-        dy[I_E_ELASTIC] = f_elastic * du
-        dy[I_E_IN] = P_in
-        dy[I_ETA_INT] = P_s / P_in if P_in > 0.0 else 0.0
-        dy[I_E_FRIC] = Q1f * omega1 + Q2f * omega2
-        dy[I_E_IN_EXT] = P_in_ext
-        dy[I_E_MICRO] = P_micro
-        dy[I_E_BEND] = P_bend
-        dy[I_E_TENSION] = P_tension
+        rates = (  # in state order, I_DELTA ... I_E_TENSION
+            ddelta,
+            omega2,
+            domega1,
+            domega2,
+            du,
+            M_ed * omega1,
+            P_L,
+            P_s,
+            P_slip,
+            P_damp,
+            P_brg,
+            f_elastic * du,
+            P_in,
+            P_s / P_in if P_in > 0.0 else 0.0,
+            Q1f * omega1 + Q2f * omega2,
+            P_in_ext,
+            P_micro,
+            P_bend,
+            P_tension,
+        )
+        diagnostics = (  # in column order, D_ALPHA ... D_SLIP_SPEED
+            alpha,
+            K1,
+            K2,
+            Fe,
+            F1,
+            F2,
+            M_ed,
+            M_bf,
+            J,
+            P_s,
+            P_slip,
+            P_damp,
+            P_brg,
+            P_L,
+            1.0 if capped else 0.0,
+            1.0 if sliding else 0.0,
+            P_micro,
+            P_bend,
+            P_tension,
+            fe_max,
+            abs(Fe) / fe_max if fe_max > 0.0 else 1.0,
+            ddelta - du,
+        )
+        return rates, diagnostics
 
-        diag[D_ALPHA] = alpha
-        diag[D_K1] = K1
-        diag[D_K2] = K2
-        diag[D_FE] = Fe
-        diag[D_F1] = F1
-        diag[D_F2] = F2
-        diag[D_M_ED] = M_ed
-        diag[D_M_BF] = M_bf
-        diag[D_J_BS] = J
-        diag[D_P_S] = P_s
-        diag[D_P_SLIP] = P_slip
-        diag[D_P_DAMP] = P_damp
-        diag[D_P_BRG] = P_brg
-        diag[D_P_L] = P_L
-        diag[D_CAPPED] = 1.0 if capped else 0.0
-        diag[D_SLIDING] = 1.0 if sliding else 0.0
-        diag[D_P_MICRO] = P_micro
-        diag[D_P_BEND] = P_bend
-        diag[D_P_TENSION] = P_tension
-        diag[D_FE_MAX] = fe_max
-        diag[D_UTIL] = abs(Fe) / fe_max if fe_max > 0.0 else 1.0
-        diag[D_SLIP_SPEED] = ddelta - du
+    return core
+
+
+core_paper = _make_core(False)
+core_extended = _make_core(True)
+
+
+def _make_rhs(core):
+    """The array right-hand side around one compiled physics core (see :func:`rhs_kernel`)."""
+
+    @njit(**JIT)
+    def rhs(t, y, p, load_table, j_table, alpha_guess, dy, diag):
+        M_LT = crank_torque(t, y, p, load_table, alpha_guess)
+        rates, diagnostics = core(
+            y[I_THETA2], y[I_OMEGA1], y[I_OMEGA2], y[I_U], M_LT, p, j_table, alpha_guess
+        )
+        for i in range(N_STATE):
+            dy[i] = rates[i]
+        for i in range(N_DIAG):
+            diag[i] = diagnostics[i]
 
     return rhs
 
 
 # Two compilations of one source: `paper` runs compile without the field-loss code, so adding
 # `extended` terms cannot change how the optimiser treats the paper's arithmetic (bit for bit).
-rhs_paper = _make_rhs(False)
-rhs_extended = _make_rhs(True)
+rhs_paper = _make_rhs(core_paper)
+rhs_extended = _make_rhs(core_extended)
 
 
-@njit(cache=True, fastmath=FAST, nogil=True)
+@njit(**JIT)
 def rhs_kernel(t, y, p, load_table, j_table, alpha_guess, dy, diag):
     """Right-hand side dy/dt at (t, y); fills ``dy`` and the diagnostics ``diag``.
 
@@ -551,7 +587,7 @@ def rhs_kernel(t, y, p, load_table, j_table, alpha_guess, dy, diag):
         rhs_paper(t, y, p, load_table, j_table, alpha_guess, dy, diag)
 
 
-@njit(cache=True, fastmath=FAST, nogil=True)
+@njit(**JIT)
 def scratch_state():
     """Per-integration cache: [α, |s| of the last solve, t and M_LT of the last load call]."""
     cache = np.zeros(4)
@@ -562,7 +598,7 @@ def scratch_state():
 def _make_rk4(rhs):
     """Fixed-step RK4 around one compiled right-hand side (see :func:`rk4_integrate`)."""
 
-    @njit(cache=True, fastmath=FAST, nogil=True)
+    @njit(**JIT)
     def rk4(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out):
         """Fixed-step classical RK4 from (t0, y0), recording every ``stride`` steps.
 
@@ -648,11 +684,130 @@ def _make_rk4(rhs):
     return rk4
 
 
+# error_model numpy: IEEE division, without the zero test and exception exit around each one
+SCALAR_JIT = dict(JIT, error_model="numpy")
+
+
+def _make_rk4_scalar(core, flags=SCALAR_JIT):
+    """Fixed-step RK4 around one physics core with the stage states in registers.
+
+    Same steps, clamp, failure test and records as :func:`_make_rk4`; the stages pass the
+    mechanical state as scalars, the load is evaluated once per distinct stage time, and the
+    diagnostics are computed at recorded steps and for the first stage's cap and slip flags only.
+    """
+
+    @njit(**flags)
+    def rk4(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out):
+        y = y0.copy()
+        guess = scratch_state()
+        synthetic = p[P_LOAD_KIND] == LOAD_SYNTHETIC
+        armed = y[I_OMEGA2] > p[P_OMEGA_ARM]
+        clamp = p[P_GROSS_SLIP] > 0.0
+        capped_steps = 0
+        sliding_steps = 0
+        h2 = 0.5 * dt
+        theta2 = y[I_THETA2]
+        omega1 = y[I_OMEGA1]
+        omega2 = y[I_OMEGA2]
+        u = y[I_U]
+        M_now = synthetic_torque(t0, p) if synthetic else tabulated_torque(theta2, p, load_table)
+        _, diagnostics = core(theta2, omega1, omega2, u, M_now, p, j_table, guess)
+        out[0, :] = y
+        for i in range(N_DIAG):
+            diag_out[0, i] = diagnostics[i]
+        row = 1
+        for step in range(n_steps):
+            t = t0 + step * dt
+            t_next = t0 + (step + 1) * dt
+            if synthetic:
+                M_half = synthetic_torque(t + h2, p)
+                M_next = synthetic_torque(t_next, p)
+            k1, diagnostics = core(theta2, omega1, omega2, u, M_now, p, j_table, guess)
+            if diagnostics[D_CAPPED] > 0.0:
+                capped_steps += 1
+            if diagnostics[D_SLIDING] > 0.0:
+                sliding_steps += 1
+            a = theta2 + h2 * k1[I_THETA2]
+            if not synthetic:
+                M_half = tabulated_torque(a, p, load_table)
+            k2, _ = core(
+                a,
+                omega1 + h2 * k1[I_OMEGA1],
+                omega2 + h2 * k1[I_OMEGA2],
+                u + h2 * k1[I_U],
+                M_half,
+                p,
+                j_table,
+                guess,
+            )
+            a = theta2 + h2 * k2[I_THETA2]
+            if not synthetic:
+                M_half = tabulated_torque(a, p, load_table)
+            k3, _ = core(
+                a,
+                omega1 + h2 * k2[I_OMEGA1],
+                omega2 + h2 * k2[I_OMEGA2],
+                u + h2 * k2[I_U],
+                M_half,
+                p,
+                j_table,
+                guess,
+            )
+            a = theta2 + dt * k3[I_THETA2]
+            if not synthetic:
+                M_next = tabulated_torque(a, p, load_table)
+            k4, _ = core(
+                a,
+                omega1 + dt * k3[I_OMEGA1],
+                omega2 + dt * k3[I_OMEGA2],
+                u + dt * k3[I_U],
+                M_next,
+                p,
+                j_table,
+                guess,
+            )
+            finite = True
+            for i in range(N_STATE):
+                y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+                if not math.isfinite(y[i]):
+                    finite = False
+            if clamp:
+                u_max = belt_grip(p, y[I_OMEGA1])[2]
+                if y[I_U] > u_max:
+                    y[I_U] = u_max
+                elif y[I_U] < -u_max:
+                    y[I_U] = -u_max
+            if not finite:
+                return STATUS_NONFINITE, row, capped_steps, sliding_steps, step + 1
+            theta2 = y[I_THETA2]
+            omega1 = y[I_OMEGA1]
+            omega2 = y[I_OMEGA2]
+            u = y[I_U]
+            M_now = M_next if synthetic else tabulated_torque(theta2, p, load_table)
+            failed = False
+            if omega2 > p[P_OMEGA_ARM]:
+                armed = True
+            elif armed and omega2 <= 0.0:
+                failed = True
+            if (step + 1) % stride == 0 or step + 1 == n_steps or failed:
+                _, diagnostics = core(theta2, omega1, omega2, u, M_now, p, j_table, guess)
+                out[row, :] = y
+                for i in range(N_DIAG):
+                    diag_out[row, i] = diagnostics[i]
+                row += 1
+            if failed:
+                return STATUS_SLIDING_FAILURE, row, capped_steps, sliding_steps, step + 1
+        return STATUS_OK, row, capped_steps, sliding_steps, n_steps
+
+    return rk4
+
+
 rk4_paper = _make_rk4(rhs_paper)
-rk4_extended = _make_rk4(rhs_extended)
+rk4_extended = _make_rk4_scalar(_make_core(True, tabulated=True))
+rk4_extended_newton = _make_rk4(rhs_extended)  # without a slip-angle table (tests)
 
 
-@njit(cache=True, fastmath=FAST, nogil=True)
+@njit(**JIT)
 def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out):
     """Fixed-step classical RK4 from (t0, y0), recording every ``stride`` steps.
 
@@ -678,11 +833,15 @@ def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag
     The fidelity picks one of two compilations (paper: no field-loss code at all) once per run.
     """
     if p[P_SLIDER] > 0.0:
-        return rk4_extended(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out)
+        if p[P_TABLE_N] > 0.0:
+            return rk4_extended(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out)
+        return rk4_extended_newton(
+            y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out
+        )
     return rk4_paper(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out)
 
 
-@njit(cache=True, fastmath=FAST, nogil=True)
+@njit(**JIT)
 def periodic_rhs(t, y, p):
     """dy/dt of the mechanical state (δ, θ2, ω1, ω2) for shooting and Floquet analysis.
 
