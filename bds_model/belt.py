@@ -144,6 +144,10 @@ def stretch_at_max_tension(F0, EA, z, span, R1, R2, mu, phi1):
     return max_effective_tension(F0, z, mu, phi1) / k_total
 
 
+NEWTON_ITERATIONS = 60  # the slip-angle table is the 60th Newton iterate
+MAX_CYCLE = 8  # longest per-node cycle of the converged iterates looked for [iterations]
+
+
 def slip_angle_table(F0, EA, span, R1, R2, mu, phi1, n_intervals=2048):
     """Nodes for cubic Hermite interpolation of α(|s|) on [0, u_max] (the kernel's fast path).
 
@@ -167,17 +171,33 @@ def slip_angle_table(F0, EA, span, R1, R2, mu, phi1, n_intervals=2048):
     """
     u_max = stretch_at_max_tension(F0, EA, 1, span, R1, R2, mu, phi1)
     s = np.linspace(0.0, u_max, n_intervals + 1)
-    alpha = np.zeros_like(s)
-    for _ in range(60):  # monotone and quadratic: converged to rounding well before 60
+
+    def newton_step(alpha):
         th = np.tanh(mu * alpha / 2)
         a1, a2 = 1 / (span + alpha * R1), 1 / (span + alpha * R2)
         g = 2 * F0 * th - EA * s * (a1 + a2)
         dg = F0 * mu * (1 - th * th) + EA * s * (R1 * a1 * a1 + R2 * a2 * a2)
-        new = np.clip(alpha - g / dg, 0.0, phi1)
-        settled = np.all(np.abs(new - alpha) <= 1e-16 * new)
-        alpha = new
-        if settled:
+        return np.clip(alpha - g / dg, 0.0, phi1)
+
+    # The table is the 60th Newton iterate. Each node iterates its own scalar map, so once a
+    # node's value repeats one from `lag` iterates before, it cycles with that period and its
+    # 60th iterate is known: ~10-20 iterations give the very table that 60 give.
+    history = [np.zeros_like(s)]
+    cycle_start = np.full(s.size, -1)
+    cycle_length = np.ones(s.size, dtype=int)
+    for done in range(1, NEWTON_ITERATIONS + 1):
+        history.append(newton_step(history[-1]))
+        for lag in range(1, min(done, MAX_CYCLE) + 1):
+            repeats = (cycle_start < 0) & (history[done] == history[done - lag])
+            cycle_start[repeats] = done - lag
+            cycle_length[repeats] = lag
+        if np.all(cycle_start >= 0):
             break
+    if np.all(cycle_start >= 0):
+        at_60 = cycle_start + (NEWTON_ITERATIONS - cycle_start) % cycle_length
+        alpha = np.stack(history)[at_60, np.arange(s.size)]
+    else:
+        alpha = history[-1]
     th = np.tanh(mu * alpha / 2)
     a1, a2 = 1 / (span + alpha * R1), 1 / (span + alpha * R2)
     dg = F0 * mu * (1 - th * th) + EA * s * (R1 * a1 * a1 + R2 * a2 * a2)

@@ -28,6 +28,9 @@ from dataclasses import dataclass
 from functools import cache
 from importlib import resources
 
+import numpy as np
+
+from .belt import max_effective_tension, stretch_at_max_tension
 from .field_tension import BeltSection, belt_section
 from .validation import check_range
 
@@ -192,7 +195,55 @@ def micro_slip(utilisation: float, s1: float = SLIP_AT_CAPACITY, kappa: float = 
     κ > 2 (the slope that bounds the RK4 step, see :func:`bds_model.integrate.check_time_step`).
     """
     r = check_range("utilisation", utilisation, 0.0, 1.0, low_inclusive=True)
-    return 0.0 if r == 0 else s1 * math.exp(-kappa * (1.0 / r - 1.0))
+    return float(micro_slip_curve(np.array([r]), s1, kappa)[0][0])
+
+
+def micro_slip_curve(r: np.ndarray, s1: float, kappa: float) -> tuple[np.ndarray, np.ndarray]:
+    """σ(r) [-] and dσ/dr [-] of :func:`micro_slip` at utilisations ``r`` in [0, 1] (arrays)."""
+    positive = r > 0
+    inverse = 1.0 / np.where(positive, r, 1.0)
+    sigma = np.where(positive, s1 * np.exp(-kappa * (inverse - 1.0)), 0.0)
+    # left to right: σ underflows to 0 long before 1/r² could overflow
+    return sigma, sigma * kappa * inverse * inverse
+
+
+def slider_table(alpha_table, F0, EA, span, R1, R2, mu, phi1, s1, kappa):
+    """Nodes of what the `extended` kernel needs at a stretch, on the slip-angle table's grid.
+
+    Parameters
+    ----------
+    alpha_table : ndarray (n + 1, 2)
+        α [rad] and dα/d|s| [rad/m] at |s| = u_max i/n (:func:`bds_model.belt.slip_angle_table`
+        of the same drive and preload).
+    F0, EA, span, R1, R2, mu, phi1
+        Preload [N], stiffness [N] per belt, span, radii [m], friction [-], wrap angle [rad].
+    s1, kappa : float
+        Micro-slip constants [-] (:func:`micro_slip`).
+
+    Returns
+    -------
+    ndarray (n + 1, 6)
+        1/(Lt + αR1), 1/(Lt + αR2) [1/m] and σ [-] at the utilisation of the elastic force
+        EA (1/(Lt + αR1) + 1/(Lt + αR2)) |s| per belt against 2 F0 tanh(μφ1/2), each followed
+        by its slope d/d|s|.
+
+    Notes
+    -----
+    The utilisation, like α, depends on |s|/F0 only, so the kernel reads these nodes at the
+    stretch scaled by F0/(F0 − m v²) as it does α (FIELD.md §2.1). Interpolated by cubic
+    Hermite, σ is within 1e-12 s₁ of the exponential and the reciprocals within rounding
+    (tests/model/test_field_losses.py): no exponential and no division per kernel call.
+    """
+    alpha, slope = alpha_table[:, 0], alpha_table[:, 1]
+    u_max = stretch_at_max_tension(F0, EA, 1, span, R1, R2, mu, phi1)
+    stretch = np.linspace(0.0, u_max, len(alpha))
+    inv1, inv2 = 1.0 / (span + alpha * R1), 1.0 / (span + alpha * R2)
+    d_inv1, d_inv2 = -R1 * inv1 * inv1 * slope, -R2 * inv2 * inv2 * slope
+    per_capacity = EA / max_effective_tension(F0, 1, mu, phi1)
+    utilisation = per_capacity * (inv1 + inv2) * stretch
+    d_utilisation = per_capacity * (inv1 + inv2 + (d_inv1 + d_inv2) * stretch)
+    sigma, d_sigma = micro_slip_curve(np.minimum(utilisation, 1.0), s1, kappa)
+    return np.column_stack([inv1, d_inv1, inv2, d_inv2, sigma, d_sigma * d_utilisation])
 
 
 # AMCA 203-90 Appendix L belt-loss curve, as coded in ORNL's MEASUR (PumpShaftPower.cpp)

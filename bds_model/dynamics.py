@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.np.unsafe.ndarray import to_fixed_tuple
 
 # IEEE-safe fast-math: contraction, reciprocals, reassociation; no nnan/ninf (the blow-up check
 # relies on isfinite)
@@ -28,6 +29,7 @@ FAST = {"contract", "arcp", "reassoc", "nsz", "afn"}
 # error_model is set on every function: numba otherwise inherits the caller's, and the first
 # caller to compile a shared leaf (a lookup) would fix its arithmetic for every other caller
 JIT = dict(cache=True, fastmath=FAST, nogil=True, error_model="python")
+INLINE = dict(JIT, inline="always")
 
 # ---- state indices -------------------------------------------------------------------------
 I_DELTA, I_THETA2, I_OMEGA1, I_OMEGA2, I_U = 0, 1, 2, 3, 4
@@ -95,6 +97,10 @@ N_MECH = 5  # δ, θ2, ω1, ω2, u
     P_TABLE_N,
 ) = range(54)
 N_PARAM = 54  # a slip-angle node table (2 values per node) may follow, see P_TABLE_N
+# `extended`: then the slider table, per node 1/(Lt + αR1), 1/(Lt + αR2) and σ, each with its
+# slope d/d|s| (bds_model.belt_losses.slider_table)
+SLIDER_INV1, SLIDER_INV2, SLIDER_SIGMA = 0, 2, 4
+SLIDER_COLUMNS = 6
 
 LOAD_SYNTHETIC, LOAD_CRANK = 0.0, 1.0
 MOTOR_KLOSS, MOTOR_DESIGN_D = 0.0, 1.0
@@ -171,10 +177,23 @@ def slip_angle_kernel(abs_s, F0, EA, span, R1, R2, mu, phi1, s_cap, guess):
     return alpha, False, math.exp(mu * alpha), 1.0 / (span + alpha * R1), 1.0 / (span + alpha * R2)
 
 
-@njit(**JIT)
-def slip_angle_lookup(abs_s, p, span, R1, R2, mu, phi1):
-    """α(|s|) by cubic Hermite interpolation of the node table appended to ``p``.
+@njit(**INLINE)
+def hermite(v0, m0, v1, m1, t):
+    """Cubic Hermite interpolant at t in [0, 1] of values v0, v1 and slopes m0, m1 (per unit t)."""
+    omt = 1.0 - t
+    return (
+        (1.0 + 2.0 * t) * omt * omt * v0
+        + t * omt * omt * m0
+        + t * t * (3.0 - 2.0 * t) * v1
+        - t * t * omt * m1
+    )
 
+
+@njit(**INLINE)
+def slip_angle_lookup(abs_s, p, table, span, R1, R2, mu, phi1):
+    """α(|s|) by cubic Hermite interpolation of the node table appended to the vector ``table``.
+
+    ``p`` holds the parameters (the vector itself, or a tuple of its first N_PARAM entries).
     Same returns as :func:`slip_angle_kernel`; the table comes from
     :func:`bds_model.belt.slip_angle_table` (K1, K2 to rounding, see its tests).
     """
@@ -187,22 +206,12 @@ def slip_angle_lookup(abs_s, p, span, R1, R2, mu, phi1):
     i = min(int(x), n - 1)
     t = x - i
     base = N_PARAM + 2 * i
-    a0 = p[base]
-    m0 = p[base + 1] * h
-    a1_ = p[base + 2]
-    m1 = p[base + 3] * h
-    omt = 1.0 - t
-    alpha = (
-        (1.0 + 2.0 * t) * omt * omt * a0
-        + t * omt * omt * m0
-        + t * t * (3.0 - 2.0 * t) * a1_
-        - t * t * omt * m1
-    )
+    alpha = hermite(table[base], table[base + 1] * h, table[base + 2], table[base + 3] * h, t)
     e = math.exp(mu * alpha) if p[P_FRICTION_TERMS] > 0.0 else 1.0
     return alpha, False, e, 1.0 / (span + alpha * R1), 1.0 / (span + alpha * R2)
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def periodic_lookup(x, table):
     """Value and slope at angle x of a 2π-periodic function tabulated at x_i = 2π i/N.
 
@@ -237,7 +246,6 @@ def _sign(x):
 
 
 # ---- physics terms, inlined into the right-hand side ---------------------------------------
-INLINE = dict(JIT, inline="always")
 
 
 @njit(**INLINE)
@@ -261,16 +269,16 @@ def belt_grip(p, omega1):
 
 
 @njit(**INLINE)
-def slip_angle_at(abs_s, scale, p, alpha_guess, span, R1, R2, tabulated):
+def slip_angle_at(abs_s, scale, p, table, alpha_guess, span, R1, R2):
     """(α, capped, e^{μα}, 1/(Lt + αR1), 1/(Lt + αR2)) at stretch |s| (Eq. 4-5, MODEL.md §5.1).
 
-    From the node table when ``p`` has one (always when the compile-time ``tabulated`` is set),
-    else by Newton from the warm start in ``alpha_guess``.
+    From the node table when ``table`` has one, else by Newton from the warm start in
+    ``alpha_guess``.
     """
     if scale != 1.0:
         abs_s = abs_s * scale
-    if tabulated or p[P_TABLE_N] > 0.0:
-        return slip_angle_lookup(abs_s, p, span, R1, R2, p[P_MU], p[P_PHI1])
+    if p[P_TABLE_N] > 0.0:
+        return slip_angle_lookup(abs_s, p, table, span, R1, R2, p[P_MU], p[P_PHI1])
     # warm start: α grows about in proportion to |s| (α ≈ 2EA|s|/(Lt F0 μ) while small)
     guess = alpha_guess[0]
     if alpha_guess[1] > 0.0:
@@ -284,22 +292,50 @@ def slip_angle_at(abs_s, scale, p, alpha_guess, span, R1, R2, tabulated):
 
 
 @njit(**INLINE)
-def slider_speeds(f_elastic, fe_max, omega1, p):
-    """Creep and micro-slip speeds of the belt over the pulley, and the utilisation.
+def slider_speeds(f_elastic, sigma, omega1, p):
+    """Creep and micro-slip speeds of the belt over the pulley [m/s].
 
-    Returns (v_creep, v_micro [m/s], r [-]) with v_creep = sign(F) v |F|/(z EA) (elastic creep)
-    and v_micro = sign(F) v σ(r), σ(r) = s₁ exp(−κ (1/r − 1)), r = |F|/Fe_max (FIELD.md §2.3,
-    :func:`bds_model.belt_losses.micro_slip`), v = R1 |ω1|, F the elastic belt force.
+    v_creep = sign(F) v |F|/(z EA) (elastic creep) and v_micro = sign(F) v σ (FIELD.md §2.3),
+    v = R1 |ω1|, F the elastic belt force, σ the micro-slip at its utilisation.
     """
-    magnitude = abs(f_elastic)
-    r = magnitude / fe_max if fe_max > 0.0 else 1.0
-    if r > 1.0:
-        r = 1.0
     v = p[P_R1] * abs(omega1) * _sign(f_elastic)
-    micro = 0.0
-    if r > 1e-3:  # below, exp(−κ/r) is under 1e-1000 of s₁
-        micro = p[P_SLIP_S1] * math.exp(p[P_SLIP_KAPPA] * (1.0 - 1.0 / r))
-    return v * magnitude * p[P_INV_ZEA], v * micro, r
+    return v * abs(f_elastic) * p[P_INV_ZEA], v * sigma
+
+
+@njit(**INLINE)
+def _slider_column(table, cell, column, h, t):
+    """Cubic Hermite of one slider-table column (value, slope) across the cell at ``cell``."""
+    v0 = table[cell + column]
+    m0 = table[cell + column + 1] * h
+    v1 = table[cell + SLIDER_COLUMNS + column]
+    m1 = table[cell + SLIDER_COLUMNS + column + 1] * h
+    return hermite(v0, m0, v1, m1, t)
+
+
+@njit(**INLINE)
+def slider_lookup(abs_s, p, table, span, R1, R2):
+    """The `extended` belt at the (scaled) stretch |s|, from the tables appended to ``table``.
+
+    Returns (α [rad], capped, 1/(Lt + αR1), 1/(Lt + αR2) [1/m], σ [-]) with σ the micro-slip at
+    the utilisation of the elastic force at |s| (:func:`bds_model.belt_losses.slider_table`):
+    cubic Hermite in one cell for all of them, no division and no exponential per call.
+    """
+    phi1 = p[P_PHI1]
+    s_cap = p[P_U_MAX]
+    if not abs_s <= s_cap:  # beyond the cap (or not a number): α = φ1 and full micro-slip
+        return phi1, True, 1.0 / (span + phi1 * R1), 1.0 / (span + phi1 * R2), p[P_SLIP_S1]
+    n = int(p[P_TABLE_N])
+    h = s_cap / n
+    x = abs_s / h
+    i = min(int(x), n - 1)
+    t = x - i
+    node = N_PARAM + 2 * i
+    alpha = hermite(table[node], table[node + 1] * h, table[node + 2], table[node + 3] * h, t)
+    cell = N_PARAM + 2 * (n + 1) + SLIDER_COLUMNS * i
+    inv1 = _slider_column(table, cell, SLIDER_INV1, h, t)
+    inv2 = _slider_column(table, cell, SLIDER_INV2, h, t)
+    sigma = _slider_column(table, cell, SLIDER_SIGMA, h, t)
+    return alpha, False, inv1, inv2, sigma
 
 
 @njit(**INLINE)
@@ -373,7 +409,7 @@ def torque_losses(F1, F2, omega1, omega2, p):
     return M1, M2, bend * arm, pull * arm
 
 
-def _make_core(field_losses: bool, tabulated: bool = False):
+def _make_core(field_losses: bool):
     """The physics at one state, with the field losses compiled in or out (see :func:`rhs_kernel`).
 
     The returned function is inlined into its callers: the array right-hand side and the RK4
@@ -382,7 +418,7 @@ def _make_core(field_losses: bool, tabulated: bool = False):
     """
 
     @njit(**INLINE)
-    def core(theta2, omega1, omega2, u, M_LT, p, j_table, alpha_guess):
+    def core(theta2, omega1, omega2, u, M_LT, p, table, j_table, alpha_guess):
         R1 = p[P_R1]
         R2 = p[P_R2]
         EA = p[P_EA]
@@ -395,25 +431,26 @@ def _make_core(field_losses: bool, tabulated: bool = False):
         # the slider: creep and micro-slip at the elastic force of u (FIELD.md §2.3)
         v_creep = 0.0
         v_micro = 0.0
-        utilisation = 0.0
         du = ddelta
         if field_losses:
-            _, _, _, inv1_u, inv2_u = slip_angle_at(
-                abs(u), scale, p, alpha_guess, span, R1, R2, tabulated
-            )
+            _, _, inv1_u, inv2_u, sigma = slider_lookup(abs(u) * scale, p, table, span, R1, R2)
             f_u = z * EA * (inv1_u + inv2_u) * u
             if abs(f_u) > fe_max:
                 f_u = _sign(f_u) * fe_max
-            v_creep, v_micro, utilisation = slider_speeds(f_u, fe_max, omega1, p)
+            v_creep, v_micro = slider_speeds(f_u, sigma, omega1, p)
             du = ddelta - v_creep - v_micro
         sliding = False
         if p[P_GROSS_SLIP] > 0.0 and abs(u) >= u_max * (1.0 - 1e-12) and u * du > 0.0:
             sliding = True
             du = 0.0
         s = u + p[P_GAMMA] * du
-        alpha, capped, e_mu_alpha, inv1, inv2 = slip_angle_at(
-            abs(s), scale, p, alpha_guess, span, R1, R2, tabulated
-        )
+        if field_losses:
+            alpha, capped, inv1, inv2, _ = slider_lookup(abs(s) * scale, p, table, span, R1, R2)
+            e_mu_alpha = 1.0  # the Eq. 13 terms are paper fidelity's
+        else:
+            alpha, capped, e_mu_alpha, inv1, inv2 = slip_angle_at(
+                abs(s), scale, p, table, alpha_guess, span, R1, R2
+            )
         K1 = z * EA * inv2
         K2 = z * EA * inv1
         k_total = K1 + K2
@@ -439,6 +476,8 @@ def _make_core(field_losses: bool, tabulated: bool = False):
         # driven-side inertia J_bs(θ2) and its derivative
         J, dJdx = periodic_lookup(p[P_J_KAPPA] * theta2 + p[P_J_X0], j_table)
         dJ = dJdx * p[P_J_KAPPA]
+        if field_losses:
+            inv_J = 1.0 / J
 
         # Eq. 13 friction terms (paper fidelity only)
         Q1f = 0.0
@@ -463,7 +502,8 @@ def _make_core(field_losses: bool, tabulated: bool = False):
         if field_losses:
             M_tl1, M_tl2, P_bend, P_tension = torque_losses(F1, F2, omega1, omega2, p)
             domega1 = (M_ed - R1 * Fe - M_brg1 - M_tl1) * p[P_INV_J_ES]
-            domega2 = (R2 * Fe - M_bf - 0.5 * dJ * omega2 * omega2 - M_brg2 - M_tl2) / J
+            # 1/J early, off the belt's chain of dependent operations
+            domega2 = (R2 * Fe - M_bf - 0.5 * dJ * omega2 * omega2 - M_brg2 - M_tl2) * inv_J
             # creep is drawn from the motor here; gross slip is what slides beyond the slider
             P_s = Fe * v_creep
             P_micro = Fe * v_micro
@@ -551,7 +591,7 @@ def _make_rhs(core):
     def rhs(t, y, p, load_table, j_table, alpha_guess, dy, diag):
         M_LT = crank_torque(t, y, p, load_table, alpha_guess)
         rates, diagnostics = core(
-            y[I_THETA2], y[I_OMEGA1], y[I_OMEGA2], y[I_U], M_LT, p, j_table, alpha_guess
+            y[I_THETA2], y[I_OMEGA1], y[I_OMEGA2], y[I_U], M_LT, p, p, j_table, alpha_guess
         )
         for i in range(N_STATE):
             dy[i] = rates[i]
@@ -688,7 +728,7 @@ def _make_rk4(rhs):
 SCALAR_JIT = dict(JIT, error_model="numpy")
 
 
-def _make_rk4_scalar(core, flags=SCALAR_JIT):
+def _make_rk4_scalar(core):
     """Fixed-step RK4 around one physics core with the stage states in registers.
 
     Same steps, clamp, failure test and records as :func:`_make_rk4`; the stages pass the
@@ -696,13 +736,16 @@ def _make_rk4_scalar(core, flags=SCALAR_JIT):
     diagnostics are computed at recorded steps and for the first stage's cap and slip flags only.
     """
 
-    @njit(**flags)
+    @njit(**SCALAR_JIT)
     def rk4(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out):
+        # the parameters as a tuple of values: loop-invariant for the optimiser, which cannot
+        # know that the stores to y and the records leave an array p unchanged
+        q = to_fixed_tuple(p, N_PARAM)
         y = y0.copy()
         guess = scratch_state()
-        synthetic = p[P_LOAD_KIND] == LOAD_SYNTHETIC
-        armed = y[I_OMEGA2] > p[P_OMEGA_ARM]
-        clamp = p[P_GROSS_SLIP] > 0.0
+        synthetic = q[P_LOAD_KIND] == LOAD_SYNTHETIC
+        armed = y[I_OMEGA2] > q[P_OMEGA_ARM]
+        clamp = q[P_GROSS_SLIP] > 0.0
         capped_steps = 0
         sliding_steps = 0
         h2 = 0.5 * dt
@@ -710,8 +753,8 @@ def _make_rk4_scalar(core, flags=SCALAR_JIT):
         omega1 = y[I_OMEGA1]
         omega2 = y[I_OMEGA2]
         u = y[I_U]
-        M_now = synthetic_torque(t0, p) if synthetic else tabulated_torque(theta2, p, load_table)
-        _, diagnostics = core(theta2, omega1, omega2, u, M_now, p, j_table, guess)
+        M_now = synthetic_torque(t0, q) if synthetic else tabulated_torque(theta2, q, load_table)
+        _, diagnostics = core(theta2, omega1, omega2, u, M_now, q, p, j_table, guess)
         out[0, :] = y
         for i in range(N_DIAG):
             diag_out[0, i] = diagnostics[i]
@@ -720,48 +763,51 @@ def _make_rk4_scalar(core, flags=SCALAR_JIT):
             t = t0 + step * dt
             t_next = t0 + (step + 1) * dt
             if synthetic:
-                M_half = synthetic_torque(t + h2, p)
-                M_next = synthetic_torque(t_next, p)
-            k1, diagnostics = core(theta2, omega1, omega2, u, M_now, p, j_table, guess)
+                M_half = synthetic_torque(t + h2, q)
+                M_next = synthetic_torque(t_next, q)
+            k1, diagnostics = core(theta2, omega1, omega2, u, M_now, q, p, j_table, guess)
             if diagnostics[D_CAPPED] > 0.0:
                 capped_steps += 1
             if diagnostics[D_SLIDING] > 0.0:
                 sliding_steps += 1
             a = theta2 + h2 * k1[I_THETA2]
             if not synthetic:
-                M_half = tabulated_torque(a, p, load_table)
+                M_half = tabulated_torque(a, q, load_table)
             k2, _ = core(
                 a,
                 omega1 + h2 * k1[I_OMEGA1],
                 omega2 + h2 * k1[I_OMEGA2],
                 u + h2 * k1[I_U],
                 M_half,
+                q,
                 p,
                 j_table,
                 guess,
             )
             a = theta2 + h2 * k2[I_THETA2]
             if not synthetic:
-                M_half = tabulated_torque(a, p, load_table)
+                M_half = tabulated_torque(a, q, load_table)
             k3, _ = core(
                 a,
                 omega1 + h2 * k2[I_OMEGA1],
                 omega2 + h2 * k2[I_OMEGA2],
                 u + h2 * k2[I_U],
                 M_half,
+                q,
                 p,
                 j_table,
                 guess,
             )
             a = theta2 + dt * k3[I_THETA2]
             if not synthetic:
-                M_next = tabulated_torque(a, p, load_table)
+                M_next = tabulated_torque(a, q, load_table)
             k4, _ = core(
                 a,
                 omega1 + dt * k3[I_OMEGA1],
                 omega2 + dt * k3[I_OMEGA2],
                 u + dt * k3[I_U],
                 M_next,
+                q,
                 p,
                 j_table,
                 guess,
@@ -772,7 +818,7 @@ def _make_rk4_scalar(core, flags=SCALAR_JIT):
                 if not math.isfinite(y[i]):
                     finite = False
             if clamp:
-                u_max = belt_grip(p, y[I_OMEGA1])[2]
+                u_max = belt_grip(q, y[I_OMEGA1])[2]
                 if y[I_U] > u_max:
                     y[I_U] = u_max
                 elif y[I_U] < -u_max:
@@ -783,14 +829,14 @@ def _make_rk4_scalar(core, flags=SCALAR_JIT):
             omega1 = y[I_OMEGA1]
             omega2 = y[I_OMEGA2]
             u = y[I_U]
-            M_now = M_next if synthetic else tabulated_torque(theta2, p, load_table)
+            M_now = M_next if synthetic else tabulated_torque(theta2, q, load_table)
             failed = False
-            if omega2 > p[P_OMEGA_ARM]:
+            if omega2 > q[P_OMEGA_ARM]:
                 armed = True
             elif armed and omega2 <= 0.0:
                 failed = True
             if (step + 1) % stride == 0 or step + 1 == n_steps or failed:
-                _, diagnostics = core(theta2, omega1, omega2, u, M_now, p, j_table, guess)
+                _, diagnostics = core(theta2, omega1, omega2, u, M_now, q, p, j_table, guess)
                 out[row, :] = y
                 for i in range(N_DIAG):
                     diag_out[row, i] = diagnostics[i]
@@ -803,8 +849,7 @@ def _make_rk4_scalar(core, flags=SCALAR_JIT):
 
 
 rk4_paper = _make_rk4(rhs_paper)
-rk4_extended = _make_rk4_scalar(_make_core(True, tabulated=True))
-rk4_extended_newton = _make_rk4(rhs_extended)  # without a slip-angle table (tests)
+rk4_extended = _make_rk4_scalar(core_extended)
 
 
 @njit(**JIT)
@@ -833,11 +878,7 @@ def rk4_integrate(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag
     The fidelity picks one of two compilations (paper: no field-loss code at all) once per run.
     """
     if p[P_SLIDER] > 0.0:
-        if p[P_TABLE_N] > 0.0:
-            return rk4_extended(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out)
-        return rk4_extended_newton(
-            y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out
-        )
+        return rk4_extended(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out)
     return rk4_paper(y0, t0, dt, n_steps, stride, p, load_table, j_table, out, diag_out)
 
 

@@ -11,6 +11,7 @@ from scipy.integrate import solve_ivp
 
 from . import dynamics as dyn
 from .belt import max_effective_tension, slip_angle_table, stretch_at_max_tension
+from .belt_losses import slider_table
 from .drive_statics import (  # noqa: F401 - re-exported: the quasi-static drive analysis
     driven_torque_over_cycle,
     mean_driven_torque,
@@ -48,10 +49,27 @@ def periodic_table(series: FourierSeries) -> np.ndarray:
     return table
 
 
-@functools.lru_cache(maxsize=64)
+@functools.lru_cache(maxsize=128)
 def _cached_slip_table(F0, EA, span, R1, R2, mu, phi1) -> np.ndarray:
-    """The slip-angle node table, flattened; sweeps and studies reuse one drive many times."""
-    table = slip_angle_table(F0, EA, span, R1, R2, mu, phi1, SLIP_TABLE_INTERVALS).ravel()
+    """The slip-angle node table (n + 1, 2); sweeps and studies reuse one drive many times."""
+    table = slip_angle_table(F0, EA, span, R1, R2, mu, phi1, SLIP_TABLE_INTERVALS)
+    table.setflags(write=False)
+    return table
+
+
+@functools.lru_cache(maxsize=128)
+def _cached_kernel_tables(drive, slider) -> np.ndarray:
+    """The tables appended to the parameter vector, flattened: the slip angle, and with the
+    micro-slip constants ``slider`` = (s1, κ) the `extended` slider table.
+
+    Keyed by value: the preloads of a recommendation each have their own drive (the centre
+    distance moves with F0), the uncertainty ends and the points of a sweep share one.
+    """
+    alpha = _cached_slip_table(*drive)
+    parts = [alpha.ravel()]
+    if slider is not None:
+        parts.append(slider_table(alpha, *drive, *slider).ravel())
+    table = np.concatenate(parts)
     table.setflags(write=False)
     return table
 
@@ -62,7 +80,9 @@ def parameter_vector(
     """Pack a scenario into the kernel's parameter vector and coefficient arrays.
 
     With ``slip_table`` the kernel interpolates α(|s|) in a node table appended to ``p``
-    (:func:`bds_model.belt.slip_angle_table`) instead of solving Eq. 4 by Newton at every stage.
+    (:func:`bds_model.belt.slip_angle_table`) instead of solving Eq. 4 by Newton at every stage;
+    `extended` needs it, and the slider table that follows it
+    (:func:`bds_model.belt_losses.slider_table`).
 
     Returns
     -------
@@ -146,9 +166,12 @@ def parameter_vector(
         p[dyn.P_INV_R1] = 2.0 / s.D1
         p[dyn.P_INV_R2] = 2.0 / s.D2
     if slip_table:
-        table = _cached_slip_table(s.F0, s.EA, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1)
+        drive = (s.F0, s.EA, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1)
+        slider = (s.slip_at_capacity, s.slip_decay) if extended else None
         p[dyn.P_TABLE_N] = SLIP_TABLE_INTERVALS
-        p = np.concatenate([p, table])
+        p = np.concatenate([p, _cached_kernel_tables(drive, slider)])
+    elif extended:
+        raise ValueError("slip_table = False: `extended` fidelity runs on the slider table")
     return p, load_table, j_table
 
 

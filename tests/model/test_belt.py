@@ -74,14 +74,16 @@ def test_slip_angle_table_interpolates_to_rounding_in_the_stiffness():
     for stretch in np.random.default_rng(1).uniform(0, u_max, 2000):
         ref, _ = belt.slip_angle(stretch, s.F0, s.EA, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1)
         alpha, capped, e, inv1, inv2 = dynamics.slip_angle_lookup(
-            stretch, p, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1
+            stretch, p, p, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1
         )
         assert not capped
         # cubic Hermite on 4096 intervals: 2e-15 rad moves K = zEA/(Lt + αR) by < 1e-15
         # relative, i.e. rounding
         assert abs(alpha - ref) < 3e-15
         assert e == pytest.approx(np.exp(s.mu * alpha), rel=1e-15)
-    capped = dynamics.slip_angle_lookup(1.01 * u_max, p, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1)
+    capped = dynamics.slip_angle_lookup(
+        1.01 * u_max, p, p, g.span, s.D1 / 2, s.D2 / 2, s.mu, g.phi1
+    )
     assert capped[1] and capped[0] == g.phi1
 
 
@@ -93,7 +95,7 @@ def test_table_and_newton_kernels_give_the_same_run():
     s = presets.load("sec323")
     runs = []
     for table in (True, False):
-        p, load_table, j_table = parameter_vector(s, "extended", slip_table=table)
+        p, load_table, j_table = parameter_vector(s, "paper", slip_table=table)
         out = np.empty((3, dyn.N_STATE))
         diag = np.empty((3, dyn.N_DIAG))
         dyn.rk4_integrate(
