@@ -30,6 +30,10 @@ FAST = {"contract", "arcp", "reassoc", "nsz", "afn"}
 # caller to compile a shared leaf (a lookup) would fix its arithmetic for every other caller
 JIT = dict(cache=True, fastmath=FAST, nogil=True, error_model="python")
 INLINE = dict(JIT, inline="always")
+# For functions that allocate nothing: without the runtime's reference counting, which the
+# inlined helpers' array arguments otherwise bring (an atomic call each, ~20 per right-hand
+# side: half the time of a `paper` step). Numba's flag, as in its extension API docs.
+NO_REFCOUNT = dict(_nrt=False)
 
 # ---- state indices -------------------------------------------------------------------------
 I_DELTA, I_THETA2, I_OMEGA1, I_OMEGA2, I_U = 0, 1, 2, 3, 4
@@ -587,7 +591,7 @@ core_extended = _make_core(True)
 def _make_rhs(core):
     """The array right-hand side around one compiled physics core (see :func:`rhs_kernel`)."""
 
-    @njit(**JIT)
+    @njit(**JIT, **NO_REFCOUNT)
     def rhs(t, y, p, load_table, j_table, alpha_guess, dy, diag):
         M_LT = crank_torque(t, y, p, load_table, alpha_guess)
         rates, diagnostics = core(
