@@ -676,7 +676,10 @@ def _make_rk4(rhs):
         clamp = p[P_GROSS_SLIP] > 0.0
         capped_steps = 0
         sliding_steps = 0
+        # k1 and diag hold the right-hand side at (t_k1, y): evaluated once, for the record of
+        # the previous step's end and this step's first stage
         rhs(t0, y, p, load_table, j_table, guess, k1, diag)
+        t_k1 = t0
         out[0, :] = y
         diag_out[0, :] = diag
         row = 1
@@ -684,7 +687,8 @@ def _make_rk4(rhs):
         for step in range(n_steps):
             t = t0 + step * dt
             t_next = t0 + (step + 1) * dt  # the next step's t exactly, so the load cache hits
-            rhs(t, y, p, load_table, j_table, guess, k1, diag)
+            if t != t_k1:  # fast-math rounded the last step's t_next apart from t: k1 at t
+                rhs(t, y, p, load_table, j_table, guess, k1, diag)
             if diag[D_CAPPED] > 0.0:
                 capped_steps += 1
             if diag[D_SLIDING] > 0.0:
@@ -716,10 +720,11 @@ def _make_rk4(rhs):
                 armed = True
             elif armed and y[I_OMEGA2] <= 0.0:
                 failed = True
+            rhs(t_next, y, p, load_table, j_table, guess, k1, diag)
+            t_k1 = t_next
             if (step + 1) % stride == 0 or step + 1 == n_steps or failed:
-                rhs(t_next, y, p, load_table, j_table, guess, tmp, scratch)
                 out[row, :] = y
-                diag_out[row, :] = scratch
+                diag_out[row, :] = diag
                 row += 1
             if failed:
                 return STATUS_SLIDING_FAILURE, row, capped_steps, sliding_steps, step + 1
@@ -737,7 +742,7 @@ def _make_rk4_scalar(core):
 
     Same steps, clamp, failure test and records as :func:`_make_rk4`; the stages pass the
     mechanical state as scalars, the load is evaluated once per distinct stage time, and the
-    diagnostics are computed at recorded steps and for the first stage's cap and slip flags only.
+    first stage at a step's end serves the record there and the next step (one evaluation).
     """
 
     @njit(**SCALAR_JIT)
@@ -758,7 +763,8 @@ def _make_rk4_scalar(core):
         omega2 = y[I_OMEGA2]
         u = y[I_U]
         M_now = synthetic_torque(t0, q) if synthetic else tabulated_torque(theta2, q, load_table)
-        _, diagnostics = core(theta2, omega1, omega2, u, M_now, q, p, j_table, guess)
+        # the first stage at the step's start, evaluated once for it and the previous record
+        k1, diagnostics = core(theta2, omega1, omega2, u, M_now, q, p, j_table, guess)
         out[0, :] = y
         for i in range(N_DIAG):
             diag_out[0, i] = diagnostics[i]
@@ -769,7 +775,6 @@ def _make_rk4_scalar(core):
             if synthetic:
                 M_half = synthetic_torque(t + h2, q)
                 M_next = synthetic_torque(t_next, q)
-            k1, diagnostics = core(theta2, omega1, omega2, u, M_now, q, p, j_table, guess)
             if diagnostics[D_CAPPED] > 0.0:
                 capped_steps += 1
             if diagnostics[D_SLIDING] > 0.0:
@@ -839,8 +844,8 @@ def _make_rk4_scalar(core):
                 armed = True
             elif armed and omega2 <= 0.0:
                 failed = True
+            k1, diagnostics = core(theta2, omega1, omega2, u, M_now, q, p, j_table, guess)
             if (step + 1) % stride == 0 or step + 1 == n_steps or failed:
-                _, diagnostics = core(theta2, omega1, omega2, u, M_now, q, p, j_table, guess)
                 out[row, :] = y
                 for i in range(N_DIAG):
                     diag_out[row, i] = diagnostics[i]
