@@ -14,13 +14,13 @@ compiled code), recording every 1000th step, on
 
 Equal accuracy (the definition of the ratio): from the operating point, ``t_end`` = 20 s of
 sec323 sampled at every millisecond; the measures are the mean of ω1 and A_δ, the half
-peak-to-peak of δ less its chord (creep drift), over the last 10 s. The reference is scipy DOP853 at rtol 1e-12 (atol 1e-12
-times the scale of each mechanical state). RK4 runs at the default step; its relative errors
-in the two measures against the reference set the target. scipy DOP853 and LSODA run at the
-loosest tolerance, on a half-decade grid, whose errors in both measures are at most RK4's.
-The ratio is the CPU time of the whole ``simulate()`` call (same start state, same samples)
-with scipy over the one with RK4, min of ``--repeats`` each. The scipy paths call the same
-compiled right-hand side once per stage from Python.
+peak-to-peak of δ less its chord (creep drift), over the last 10 s. The reference is scipy
+DOP853 at rtol 1e-12 (atol 1e-12 times the scale of each mechanical state). RK4 runs at the
+default step; its relative errors in the two measures against the reference set the target.
+scipy DOP853 and LSODA run at the loosest tolerance, on a half-decade grid, whose errors in
+both measures are at most RK4's. The ratio is the CPU time of the whole ``simulate()`` call
+(same start state, same samples) with scipy over the one with RK4, min of ``--repeats`` each.
+The scipy paths call the same compiled right-hand side once per stage from Python.
 """
 
 from __future__ import annotations
@@ -57,11 +57,12 @@ def cpu_times(run, repeats):
 def kernel_cases():
     """(name, scenario, fidelity) of the kernel-rate table."""
     permian = next(w for w in example_wells() if w.name == "Permian 14-2")
+    design_d = presets.load("sec323", motor_curve="design_d")
     return (
         ("sec323, `paper`", presets.load("sec323"), "paper"),
-        ("sec323, `extended`, every field loss, Design D", presets.load("sec323", motor_curve="design_d"), "extended"),
+        ("sec323, `extended`, every field loss, Design D", design_d, "extended"),
         ("Permian 14-2 (card well), `extended`, Design D", well_to_scenario(permian), "extended"),
-    )  # fmt: skip
+    )
 
 
 def kernel_rate(scenario, fidelity, n_steps, repeats):
