@@ -8,8 +8,8 @@ from pathlib import Path
 
 HERE = Path(__file__).parent
 SCRIPTS = (
-    "bench_model.py", "bench_sweep.py", "bench_periodic.py", "bench_dask_channel.py",
-    "bench_batch.py",
+    "bench_kernel.py", "bench_model.py", "bench_sweep.py", "bench_periodic.py",
+    "bench_dask_channel.py", "bench_batch.py",
 )  # fmt: skip
 
 if __name__ == "__main__":
