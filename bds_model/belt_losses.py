@@ -222,17 +222,19 @@ def slider_table(alpha_table, F0, EA, span, R1, R2, mu, phi1, s1, kappa):
 
     Returns
     -------
-    ndarray (n + 1, 6)
-        1/(Lt + αR1), 1/(Lt + αR2) [1/m] and σ [-] at the utilisation of the elastic force
-        EA (1/(Lt + αR1) + 1/(Lt + αR2)) |s| per belt against 2 F0 tanh(μφ1/2), each followed
-        by its slope d/d|s|.
+    ndarray (n, 16)
+        Per interval of the grid, the coefficients c0..c3 of the cubic Hermite interpolant
+        c0 + t (c1 + t (c2 + t c3)), t in [0, 1] across the interval (:func:`cubic_cells`), of
+        α [rad], 1/(Lt + αR1), 1/(Lt + αR2) [1/m] and σ [-] at the utilisation of the elastic
+        force EA (1/(Lt + αR1) + 1/(Lt + αR2)) |s| per belt against 2 F0 tanh(μφ1/2).
 
     Notes
     -----
-    The utilisation, like α, depends on |s|/F0 only, so the kernel reads these nodes at the
-    stretch scaled by F0/(F0 − m v²) as it does α (FIELD.md §2.1). Interpolated by cubic
-    Hermite, σ is within 1e-12 s₁ of the exponential and the reciprocals within rounding
-    (tests/model/test_field_losses.py): no exponential and no division per kernel call.
+    The utilisation, like α, depends on |s|/F0 only, so the kernel reads this table at the
+    stretch scaled by F0/(F0 − m v²) as it does α (FIELD.md §2.1). Interpolated so, σ is
+    within 1e-13 s₁ of the exponential and the reciprocals within rounding
+    (tests/model/test_field_losses.py): no exponential and no division per kernel call, and
+    three multiply-adds from t per value.
     """
     alpha, slope = alpha_table[:, 0], alpha_table[:, 1]
     u_max = stretch_at_max_tension(F0, EA, 1, span, R1, R2, mu, phi1)
@@ -243,7 +245,24 @@ def slider_table(alpha_table, F0, EA, span, R1, R2, mu, phi1, s1, kappa):
     utilisation = per_capacity * (inv1 + inv2) * stretch
     d_utilisation = per_capacity * (inv1 + inv2 + (d_inv1 + d_inv2) * stretch)
     sigma, d_sigma = micro_slip_curve(np.minimum(utilisation, 1.0), s1, kappa)
-    return np.column_stack([inv1, d_inv1, inv2, d_inv2, sigma, d_sigma * d_utilisation])
+    nodes = np.column_stack(
+        [alpha, slope, inv1, d_inv1, inv2, d_inv2, sigma, d_sigma * d_utilisation]
+    )
+    return cubic_cells(nodes, u_max / (len(alpha) - 1))
+
+
+def cubic_cells(nodes: np.ndarray, h: float) -> np.ndarray:
+    """Per-interval polynomial coefficients of the cubic Hermite interpolants of node columns.
+
+    ``nodes`` (n + 1, 2k) holds value and slope d/dx of k functions at x_i = i h [x units];
+    returns (n, 4k): for each function in turn c0..c3 with f(x_i + t h) = c0 + t (c1 + t (c2 +
+    t c3)), t in [0, 1] (the Hermite cubic of the two end values and slopes, in Horner form).
+    """
+    values = nodes[:, 0::2]
+    slopes = nodes[:, 1::2] * h
+    v0, v1, m0, m1 = values[:-1], values[1:], slopes[:-1], slopes[1:]
+    cells = np.stack([v0, m0, 3.0 * (v1 - v0) - 2.0 * m0 - m1, 2.0 * (v0 - v1) + m0 + m1], axis=-1)
+    return cells.reshape(len(v0), -1)
 
 
 # AMCA 203-90 Appendix L belt-loss curve, as coded in ORNL's MEASUR (PumpShaftPower.cpp)

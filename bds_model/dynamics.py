@@ -101,10 +101,10 @@ N_MECH = 5  # δ, θ2, ω1, ω2, u
     P_TABLE_N,
 ) = range(54)
 N_PARAM = 54  # a slip-angle node table (2 values per node) may follow, see P_TABLE_N
-# `extended`: then the slider table, per node 1/(Lt + αR1), 1/(Lt + αR2) and σ, each with its
-# slope d/d|s| (bds_model.belt_losses.slider_table)
-SLIDER_INV1, SLIDER_INV2, SLIDER_SIGMA = 0, 2, 4
-SLIDER_COLUMNS = 6
+# `extended`: then the slider table, per interval the cubic coefficients of α, 1/(Lt + αR1),
+# 1/(Lt + αR2) and σ (bds_model.belt_losses.slider_table)
+SLIDER_ALPHA, SLIDER_INV1, SLIDER_INV2, SLIDER_SIGMA = 0, 4, 8, 12
+SLIDER_CELL = 16
 
 LOAD_SYNTHETIC, LOAD_CRANK = 0.0, 1.0
 MOTOR_KLOSS, MOTOR_DESIGN_D = 0.0, 1.0
@@ -307,13 +307,9 @@ def slider_speeds(f_elastic, sigma, omega1, p):
 
 
 @njit(**INLINE)
-def _slider_column(table, cell, column, h, t):
-    """Cubic Hermite of one slider-table column (value, slope) across the cell at ``cell``."""
-    v0 = table[cell + column]
-    m0 = table[cell + column + 1] * h
-    v1 = table[cell + SLIDER_COLUMNS + column]
-    m1 = table[cell + SLIDER_COLUMNS + column + 1] * h
-    return hermite(v0, m0, v1, m1, t)
+def _cubic(table, at, t):
+    """c0 + t (c1 + t (c2 + t c3)) with the coefficients at table[at:at + 4]."""
+    return table[at] + t * (table[at + 1] + t * (table[at + 2] + t * table[at + 3]))
 
 
 @njit(**INLINE)
@@ -322,7 +318,8 @@ def slider_lookup(abs_s, p, table, span, R1, R2):
 
     Returns (α [rad], capped, 1/(Lt + αR1), 1/(Lt + αR2) [1/m], σ [-]) with σ the micro-slip at
     the utilisation of the elastic force at |s| (:func:`bds_model.belt_losses.slider_table`):
-    cubic Hermite in one cell for all of them, no division and no exponential per call.
+    the cubic Hermite interpolants in one cell, each three multiply-adds from t in Horner form,
+    no division and no exponential per call.
     """
     phi1 = p[P_PHI1]
     s_cap = p[P_U_MAX]
@@ -333,12 +330,11 @@ def slider_lookup(abs_s, p, table, span, R1, R2):
     x = abs_s / h
     i = min(int(x), n - 1)
     t = x - i
-    node = N_PARAM + 2 * i
-    alpha = hermite(table[node], table[node + 1] * h, table[node + 2], table[node + 3] * h, t)
-    cell = N_PARAM + 2 * (n + 1) + SLIDER_COLUMNS * i
-    inv1 = _slider_column(table, cell, SLIDER_INV1, h, t)
-    inv2 = _slider_column(table, cell, SLIDER_INV2, h, t)
-    sigma = _slider_column(table, cell, SLIDER_SIGMA, h, t)
+    cell = N_PARAM + 2 * (n + 1) + SLIDER_CELL * i
+    alpha = _cubic(table, cell + SLIDER_ALPHA, t)
+    inv1 = _cubic(table, cell + SLIDER_INV1, t)
+    inv2 = _cubic(table, cell + SLIDER_INV2, t)
+    sigma = _cubic(table, cell + SLIDER_SIGMA, t)
     return alpha, False, inv1, inv2, sigma
 
 

@@ -68,6 +68,33 @@ def test_micro_slip_law():
         micro_slip(1.2)
 
 
+def test_slider_table_gives_the_exact_belt_to_rounding():
+    """The kernel's interpolated α, 1/(Lt + αR) and σ against Newton's α and the exponential."""
+    from bds_model import belt
+    from bds_model import dynamics as dyn
+    from bds_model.integrate import parameter_vector
+
+    s = _permian()
+    g = s.geometry
+    R1, R2 = s.D1 / 2, s.D2 / 2
+    p, *_ = parameter_vector(s, "extended")
+    u_max = p[dyn.P_U_MAX]
+    capacity = belt.max_effective_tension(s.F0, 1, s.mu, g.phi1)
+    for stretch in np.random.default_rng(2).uniform(0, u_max, 1000):
+        alpha, capped, inv1, inv2, sigma = dyn.slider_lookup(stretch, p, p, g.span, R1, R2)
+        ref, _ = belt.slip_angle(stretch, s.F0, s.EA, g.span, R1, R2, s.mu, g.phi1)
+        assert not capped
+        # 4096 intervals: errors of a few 1e-15, rounding in K = zEA/(Lt + αR)
+        assert abs(alpha - ref) < 1e-14
+        assert inv1 == pytest.approx(1 / (g.span + ref * R1), rel=2e-14)
+        assert inv2 == pytest.approx(1 / (g.span + ref * R2), rel=2e-14)
+        utilisation = min(s.EA * (inv1 + inv2) * stretch / capacity, 1.0)
+        exact = micro_slip(utilisation, s.slip_at_capacity, s.slip_decay)
+        assert abs(sigma - exact) < 1e-13 * s.slip_at_capacity
+    alpha, capped, *_, sigma = dyn.slider_lookup(1.01 * u_max, p, p, g.span, R1, R2)
+    assert capped and alpha == g.phi1 and sigma == s.slip_at_capacity
+
+
 @pytest.mark.parametrize("name", sorted(WELLS))
 def test_power_balance_closes_with_every_field_loss_on_card_wells(name):
     s = well_to_scenario(WELLS[name])
