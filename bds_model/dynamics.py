@@ -296,20 +296,23 @@ def slip_angle_at(abs_s, scale, p, table, alpha_guess, span, R1, R2):
 
 
 @njit(**INLINE)
-def slider_speeds(f_elastic, sigma, omega1, p):
+def slider_speeds(f_elastic, sigma, u, omega1, p):
     """Creep and micro-slip speeds of the belt over the pulley [m/s].
 
-    v_creep = sign(F) v |F|/(z EA) (elastic creep) and v_micro = sign(F) v σ (FIELD.md §2.3),
-    v = R1 |ω1|, F the elastic belt force, σ the micro-slip at its utilisation.
+    v_creep = sign(F) v |F|/(z EA) = v F/(z EA) (elastic creep) and v_micro = sign(F) v σ
+    (FIELD.md §2.3), v = R1 |ω1|, F the elastic belt force at the stretch u (of its sign), σ
+    the micro-slip at its utilisation. Written so that only one multiply-add follows the
+    table lookups that give F and σ.
     """
-    v = p[P_R1] * abs(omega1) * _sign(f_elastic)
-    return v * abs(f_elastic) * p[P_INV_ZEA], v * sigma
+    v = p[P_R1] * abs(omega1)
+    return (v * p[P_INV_ZEA]) * f_elastic, (v * _sign(u)) * sigma
 
 
 @njit(**INLINE)
 def _cubic(table, at, t):
-    """c0 + t (c1 + t (c2 + t c3)) with the coefficients at table[at:at + 4]."""
-    return table[at] + t * (table[at + 1] + t * (table[at + 2] + t * table[at + 3]))
+    """c0 + c1 t + c2 t² + c3 t³ with the coefficients at table[at:at + 4]."""
+    # Estrin's scheme: two independent multiply-adds, then one (a shorter chain than Horner's)
+    return (table[at] + t * table[at + 1]) + (t * t) * (table[at + 2] + t * table[at + 3])
 
 
 @njit(**INLINE)
@@ -317,20 +320,25 @@ def slider_lookup(abs_s, p, table, span, R1, R2):
     """The `extended` belt at the (scaled) stretch |s|, from the tables appended to ``table``.
 
     Returns (α [rad], capped, 1/(Lt + αR1), 1/(Lt + αR2) [1/m], σ [-]) with σ the micro-slip at
-    the utilisation of the elastic force at |s| (:func:`bds_model.belt_losses.slider_table`):
-    the cubic Hermite interpolants in one cell, each three multiply-adds from t in Horner form,
-    no division and no exponential per call.
+    the utilisation of the elastic force at |s| (:func:`bds_model.belt_losses.slider_table`).
     """
-    phi1 = p[P_PHI1]
-    s_cap = p[P_U_MAX]
-    if not abs_s <= s_cap:  # beyond the cap (or not a number): α = φ1 and full micro-slip
+    return slider_cell(abs_s / (p[P_U_MAX] / p[P_TABLE_N]), p, table, span, R1, R2)
+
+
+@njit(**INLINE)
+def slider_cell(x, p, table, span, R1, R2):
+    """:func:`slider_lookup` at x = |s|/h, the stretch in table intervals h = u_max/n [-].
+
+    The cubic Hermite interpolants in one cell, each two multiply-adds deep from t: no
+    division and no exponential per call.
+    """
+    n = p[P_TABLE_N]
+    if not x <= n:  # beyond the cap (or not a number): α = φ1 and full micro-slip
+        phi1 = p[P_PHI1]
         return phi1, True, 1.0 / (span + phi1 * R1), 1.0 / (span + phi1 * R2), p[P_SLIP_S1]
-    n = int(p[P_TABLE_N])
-    h = s_cap / n
-    x = abs_s / h
-    i = min(int(x), n - 1)
+    i = min(int(x), int(n) - 1)
     t = x - i
-    cell = N_PARAM + 2 * (n + 1) + SLIDER_CELL * i
+    cell = N_PARAM + 2 * (int(n) + 1) + SLIDER_CELL * i
     alpha = _cubic(table, cell + SLIDER_ALPHA, t)
     inv1 = _cubic(table, cell + SLIDER_INV1, t)
     inv2 = _cubic(table, cell + SLIDER_INV2, t)
@@ -389,8 +397,9 @@ def bearing_torques(F1, F2, omega1, omega2, p):
     """M_brg,i = μ_b F_shaft,i d_b,i/2 opposing rotation (MODEL.md §8.2) [N·m]."""
     shaft1 = math.sqrt(max(F1 * F1 + F2 * F2 - 2.0 * F1 * F2 * p[P_COS_PHI1], 0.0))
     shaft2 = math.sqrt(max(F1 * F1 + F2 * F2 - 2.0 * F1 * F2 * p[P_COS_PHI2], 0.0))
-    M1 = p[P_MU_B] * shaft1 * p[P_D_B1] / 2.0 * _sign(omega1)
-    M2 = p[P_MU_B] * shaft2 * p[P_D_B2] / 2.0 * _sign(omega2)
+    # the constant factors first: one multiplication after the square root
+    M1 = shaft1 * (p[P_MU_B] * p[P_D_B1] * 0.5 * _sign(omega1))
+    M2 = shaft2 * (p[P_MU_B] * p[P_D_B2] * 0.5 * _sign(omega2))
     return M1, M2
 
 
@@ -433,11 +442,14 @@ def _make_core(field_losses: bool):
         v_micro = 0.0
         du = ddelta
         if field_losses:
-            _, _, inv1_u, inv2_u, sigma = slider_lookup(abs(u) * scale, p, table, span, R1, R2)
-            f_u = z * EA * (inv1_u + inv2_u) * u
+            # the scaled stretch in table intervals per metre, F0/(F0 − m v²)·n/u_max (one
+            # division, shared by both lookups)
+            per_cell = p[P_F0] * (p[P_TABLE_N] / p[P_U_MAX]) / grip
+            _, _, inv1_u, inv2_u, sigma = slider_cell(abs(u) * per_cell, p, table, span, R1, R2)
+            f_u = (inv1_u + inv2_u) * (z * EA * u)
             if abs(f_u) > fe_max:
-                f_u = _sign(f_u) * fe_max
-            v_creep, v_micro = slider_speeds(f_u, sigma, omega1, p)
+                f_u = _sign(u) * fe_max
+            v_creep, v_micro = slider_speeds(f_u, sigma, u, omega1, p)
             du = ddelta - v_creep - v_micro
         sliding = False
         if p[P_GROSS_SLIP] > 0.0 and abs(u) >= u_max * (1.0 - 1e-12) and u * du > 0.0:
@@ -445,7 +457,7 @@ def _make_core(field_losses: bool):
             du = 0.0
         s = u + p[P_GAMMA] * du
         if field_losses:
-            alpha, capped, inv1, inv2, _ = slider_lookup(abs(s) * scale, p, table, span, R1, R2)
+            alpha, capped, inv1, inv2, _ = slider_cell(abs(s) * per_cell, p, table, span, R1, R2)
             e_mu_alpha = 1.0  # the Eq. 13 terms are paper fidelity's
         else:
             alpha, capped, e_mu_alpha, inv1, inv2 = slip_angle_at(
@@ -501,9 +513,10 @@ def _make_core(field_losses: bool):
         P_tension = 0.0
         if field_losses:
             M_tl1, M_tl2, P_bend, P_tension = torque_losses(F1, F2, omega1, omega2, p)
-            domega1 = (M_ed - R1 * Fe - M_brg1 - M_tl1) * p[P_INV_J_ES]
+            # the bearing torques last: their square roots end the longest chain
+            domega1 = (M_ed - R1 * Fe - M_tl1 - M_brg1) * p[P_INV_J_ES]
             # 1/J early, off the belt's chain of dependent operations
-            domega2 = (R2 * Fe - M_bf - 0.5 * dJ * omega2 * omega2 - M_brg2 - M_tl2) * inv_J
+            domega2 = (R2 * Fe - M_bf - 0.5 * dJ * omega2 * omega2 - M_tl2 - M_brg2) * inv_J
             # creep is drawn from the motor here; gross slip is what slides beyond the slider
             P_s = Fe * v_creep
             P_micro = Fe * v_micro
