@@ -15,9 +15,10 @@ compiled code), recording every 1000th step, on
 Equal accuracy (the definition of the ratio): from the operating point, ``t_end`` = 20 s of
 sec323 sampled at every millisecond; the measures are the mean of ω1 and A_δ, the half
 peak-to-peak of δ less its chord (creep drift), over the last 10 s. The reference is scipy
-DOP853 at rtol 1e-12 (atol 1e-12 times the scale of each mechanical state). RK4 runs at the
-default step; its relative errors in the two measures against the reference set the target.
-scipy DOP853 and LSODA run at the loosest tolerance, on a half-decade grid, whose errors in
+DOP853 at rtol 1e-12; every scipy run has atol = 1e-4 rtol (δ and u are ~1e-4 m; rtol holds
+the angles and speeds). RK4 runs at the default step; its relative errors in the two measures
+against the reference set the target.
+scipy DOP853 and LSODA run at the loosest tolerance (to a tenth of a decade) whose errors in
 both measures are at most RK4's. The ratio is the CPU time of the whole ``simulate()`` call
 (same start state, same samples) with scipy over the one with RK4, min of ``--repeats`` each.
 The scipy paths call the same compiled right-hand side once per stage from Python.
@@ -112,6 +113,29 @@ def errors(result, reference):
     return tuple(abs(g - r) / abs(r) for g, r in zip(got, reference, strict=True))
 
 
+def loosest_tolerance(errors_at, target):
+    """(rtol, errors) of the loosest rtol meeting ``target`` in both measures, or None.
+
+    Scans TOLERANCES from the loose end, then refines between the first that meets the target
+    and the one before it in tenths of a decade.
+    """
+    previous = None
+    for rtol in TOLERANCES:
+        got = errors_at(rtol)
+        if got[0] <= target[0] and got[1] <= target[1]:
+            if previous is not None:
+                for step in range(1, 5):
+                    finer = previous * 10.0 ** (-0.1 * step)
+                    if finer <= rtol:
+                        break
+                    got_finer = errors_at(finer)
+                    if got_finer[0] <= target[0] and got_finer[1] <= target[1]:
+                        return finer, got_finer
+            return rtol, got
+        previous = rtol
+    return None
+
+
 def section_equal_accuracy(scenario, fidelity, label, repeats):
     y0 = operating_point(scenario, fidelity)
     n_out = int(round(T_END / 1e-3)) + 1
@@ -120,8 +144,7 @@ def section_equal_accuracy(scenario, fidelity, label, repeats):
         return simulate(scenario, T_END, fidelity=fidelity, state0=y0, method=method, rtol=rtol,
                         atol=rtol * scale, n_out=n_out)  # fmt: skip
 
-    # atol per unit of each state's scale: δ and u are ~1e-4 m, the angles and speeds ~1-100
-    scale = 1e-4
+    scale = 1e-4  # atol per rtol: δ and u are ~1e-4 m
     reference = measures(run("dop853", REFERENCE_RTOL))
     rk4_cpu, rk4_median, rk4 = cpu_times(run, repeats)
     target = errors(rk4, reference)
@@ -136,18 +159,13 @@ def section_equal_accuracy(scenario, fidelity, label, repeats):
     print(f"| RK4 (compiled) | dt {dt:.3g} ms | {target[0]:.1e} | {target[1]:.1e} | {rk4_cpu:.4f} "
           f"| {rk4_median:.4f} | 1 |")  # fmt: skip
     for method in ("dop853", "lsoda"):
-        found = None
-        for rtol in TOLERANCES:
-            got = errors(run(method, rtol), reference)
-            if got[0] <= target[0] and got[1] <= target[1]:
-                found = rtol, got
-                break
+        found = loosest_tolerance(lambda r, m=method: errors(run(m, r), reference), target)
         if found is None:
             print(f"| scipy {method} | no tolerance down to {TOLERANCES[-1]:g} matches | | | | | |")
             continue
         rtol, got = found
         best, median, _ = cpu_times(lambda m=method, r=rtol: run(m, r), repeats)
-        print(f"| scipy {method} | rtol {rtol:g} | {got[0]:.1e} | {got[1]:.1e} | {best:.3f} | "
+        print(f"| scipy {method} | rtol {rtol:.2g} | {got[0]:.1e} | {got[1]:.1e} | {best:.3f} | "
               f"{median:.3f} | **{best / rk4_cpu:.0f}x** |")  # fmt: skip
 
 
