@@ -17,16 +17,19 @@ sec323 sampled at every millisecond; the measures are the mean of ω1 and A_δ, 
 peak-to-peak of δ less its chord (creep drift), over the last 10 s. The reference is scipy
 DOP853 at rtol 1e-12; every scipy run has atol = 1e-4 rtol (δ and u are ~1e-4 m; rtol holds
 the angles and speeds). RK4 runs at the default step; its relative errors in the two measures
-against the reference set the target.
-scipy DOP853 and LSODA run at the loosest tolerance (to a tenth of a decade) whose errors in
-both measures are at most RK4's. The ratio is the CPU time of the whole ``simulate()`` call
-(same start state, same samples) with scipy over the one with RK4, min of ``--repeats`` each.
-The scipy paths call the same compiled right-hand side once per stage from Python.
+against the reference set the target. scipy DOP853 and LSODA run at the loosest tolerance (to
+a tenth of a decade) whose errors in both measures are at most RK4's. The ratio is the CPU
+time of the whole ``simulate()`` call (same start state, same samples) with scipy over the one
+with RK4: the best of each over ``--repeats`` rounds that time every method once (RK4: best of
+3), and the median of the per-round ratios (the rounds interleave the methods, so load from
+other processes weighs on both). The scipy paths call the same compiled right-hand side once
+per stage from Python.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import time
 
@@ -136,37 +139,64 @@ def loosest_tolerance(errors_at, target):
     return None
 
 
+def paired_cpu_times(runs, repeats):
+    """CPU seconds of each named run, ``repeats`` rounds with every run timed once per round.
+
+    The rounds interleave the runs so that load from other processes on the machine weighs
+    on all of them alike; RK4 (``"rk4"``, milliseconds) is timed 3 times per round and the
+    best kept. Returns {name: list of per-round times}.
+    """
+    for run in runs.values():
+        run()  # warm-up: compiled code loaded, memory mapped
+    times = {name: [] for name in runs}
+    for _ in range(repeats):
+        for name, run in runs.items():
+            best = math.inf
+            for _ in range(3 if name == "rk4" else 1):
+                start = time.process_time()
+                run()
+                best = min(best, time.process_time() - start)
+            times[name].append(best)
+    return times
+
+
 def section_equal_accuracy(scenario, fidelity, label, repeats):
     y0 = operating_point(scenario, fidelity)
     n_out = int(round(T_END / 1e-3)) + 1
+    scale = 1e-4  # atol per rtol: δ and u are ~1e-4 m
 
     def run(method="rk4", rtol=REFERENCE_RTOL):
         return simulate(scenario, T_END, fidelity=fidelity, state0=y0, method=method, rtol=rtol,
                         atol=rtol * scale, n_out=n_out)  # fmt: skip
 
-    scale = 1e-4  # atol per rtol: δ and u are ~1e-4 m
     reference = measures(run("dop853", REFERENCE_RTOL))
-    rk4_cpu, rk4_median, rk4 = cpu_times(run, repeats)
-    target = errors(rk4, reference)
+    target = errors(run(), reference)
     print(f"\n## Equal accuracy, {label} ({fidelity}), {T_END:g} s, measures over the last "
           f"{WINDOW:g} s")  # fmt: skip
     print(f"reference DOP853 rtol {REFERENCE_RTOL:g}: mean ω1 = {reference[0]:.9f} rad/s, "
           f"A_δ = {reference[1] * 1e6:.6f} µm")  # fmt: skip
-    print("| method | setting | rel. error mean ω1 | rel. error A_δ | CPU best [s] | CPU median "
-          "[s] | ratio (best) |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|")
     dt = default_time_step(scenario, fidelity) * 1e3
-    print(f"| RK4 (compiled) | dt {dt:.3g} ms | {target[0]:.1e} | {target[1]:.1e} | {rk4_cpu:.4f} "
-          f"| {rk4_median:.4f} | 1 |")  # fmt: skip
+    rows = {"rk4": ("RK4 (compiled)", f"dt {dt:.3g} ms", target)}
+    runs = {"rk4": run}
     for method in ("dop853", "lsoda"):
         found = loosest_tolerance(lambda r, m=method: errors(run(m, r), reference), target)
         if found is None:
-            print(f"| scipy {method} | no tolerance down to {TOLERANCES[-1]:g} matches | | | | | |")
+            print(f"scipy {method}: no tolerance down to {TOLERANCES[-1]:g} matches RK4")
             continue
         rtol, got = found
-        best, median, _ = cpu_times(lambda m=method, r=rtol: run(m, r), repeats)
-        print(f"| scipy {method} | rtol {rtol:.2g} | {got[0]:.1e} | {got[1]:.1e} | {best:.3f} | "
-              f"{median:.3f} | **{best / rk4_cpu:.0f}x** |")  # fmt: skip
+        rows[method] = (f"scipy {method}", f"rtol {rtol:.2g}", got)
+        runs[method] = lambda m=method, r=rtol: run(m, r)
+    times = paired_cpu_times(runs, repeats)
+    print("| method | setting | rel. error mean ω1 | rel. error A_δ | CPU best [s] | CPU median "
+          "[s] | ratio best/best | ratio, median of rounds |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|")
+    rk4 = times["rk4"]
+    for name, (method, setting, got) in rows.items():
+        t = times[name]
+        paired = statistics.median(a / b for a, b in zip(t, rk4, strict=True))
+        best, median = min(t), statistics.median(t)
+        print(f"| {method} | {setting} | {got[0]:.1e} | {got[1]:.1e} | {best:.4f} | {median:.4f} "
+              f"| **{best / min(rk4):.0f}x** | {paired:.0f}x |")  # fmt: skip
 
 
 def main():
