@@ -732,8 +732,10 @@ def _make_rk4(rhs):
             rhs(t_next, y, p, load_table, j_table, guess, k1, diag)
             t_k1 = t_next
             if (step + 1) % stride == 0 or step + 1 == n_steps or failed:
-                out[row, :] = y
-                diag_out[row, :] = diag
+                for i in range(N_STATE):  # element loops: numba's slice copy is slower
+                    out[row, i] = y[i]
+                for i in range(N_DIAG):
+                    diag_out[row, i] = diag[i]
                 row += 1
             if failed:
                 return STATUS_SLIDING_FAILURE, row, capped_steps, sliding_steps, step + 1
@@ -855,7 +857,8 @@ def _make_rk4_scalar(core):
                 failed = True
             k1, diagnostics = core(theta2, omega1, omega2, u, M_now, q, p, j_table, guess)
             if (step + 1) % stride == 0 or step + 1 == n_steps or failed:
-                out[row, :] = y
+                for i in range(N_STATE):
+                    out[row, i] = y[i]
                 for i in range(N_DIAG):
                     diag_out[row, i] = diagnostics[i]
                 row += 1
