@@ -790,6 +790,7 @@ def _make_rk4_scalar(core):
                 capped_steps += 1
             if diagnostics[D_SLIDING] > 0.0:
                 sliding_steps += 1
+            # the three stages written out: an inlined stage helper measured 25 % slower
             a = theta2 + h2 * k1[I_THETA2]
             if not synthetic:
                 M_half = tabulated_torque(a, q, load_table)

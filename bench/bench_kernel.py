@@ -34,6 +34,7 @@ import statistics
 import time
 
 import numpy as np
+from timing import cpu_times
 
 from bds_model import dynamics as dyn
 from bds_model import presets
@@ -45,17 +46,6 @@ WINDOW = 10.0  # the measures are taken over the last WINDOW seconds [s]
 TOLERANCES = (1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 3e-10,
               1e-10)  # fmt: skip
 REFERENCE_RTOL = 1e-12
-
-
-def cpu_times(run, repeats):
-    """CPU seconds of ``repeats`` calls of ``run`` after one warm-up call; (min, median, out)."""
-    out = run()
-    times = []
-    for _ in range(repeats):
-        start = time.process_time()
-        out = run()
-        times.append(time.process_time() - start)
-    return min(times), statistics.median(times), out
 
 
 def kernel_cases():

@@ -19,10 +19,9 @@ from __future__ import annotations
 
 import argparse
 import math
-import statistics
-import time
 
 import numpy as np
+from timing import cpu_times
 
 from app.jobs import tasks
 from app.schemas import example_wells
@@ -30,17 +29,6 @@ from bds_model import presets
 from bds_model.sweep import amplitude_frequency
 
 MEASURES = ("A_theta1", "A_theta2", "A_delta", "A_K1")
-
-
-def cpu_times(run, repeats):
-    """CPU seconds of ``repeats`` calls of ``run`` after one warm-up call; (min, median, out)."""
-    out = run()
-    times = []
-    for _ in range(repeats):
-        start = time.process_time()
-        out = run()
-        times.append(time.process_time() - start)
-    return min(times), statistics.median(times), out
 
 
 def steps_of(curve) -> int:
