@@ -13,10 +13,12 @@ import argparse
 import time
 
 import numpy as np
+from timing import cpu_times
 
 from bds_model import amplitude_frequency, presets, recommend_centre_distance
 from bds_model.integrate import operating_point
 from bds_model.sweep import floquet_at
+from bds_model.well import example_wells, well_to_scenario
 
 
 def wall_time(run):
@@ -50,6 +52,13 @@ def section_recommendation():
     print(
         f"{elapsed:.2f} s wall; F0* = {r.preload:.0f} N, a* = {r.centre_distance * 1e3:.1f} mm, "
         f"move {r.move * 1e3:.1f} mm, saving {r.yearly_energy_saving:.0f} kWh/year"
+    )
+    well = next(w for w in example_wells() if w.name == "Permian 14-2")
+    s = well_to_scenario(well)
+    best, median, r = cpu_times(lambda: recommend_centre_distance(s), 5)
+    print(
+        f"Permian 14-2 (`extended`, Design D): CPU {best:.3f} s best, {median:.3f} s median of 5; "
+        f"F0* = {r.preload:.1f} N, loss {r.loss_percent:.4f} %"
     )
 
 
