@@ -66,23 +66,17 @@ def _blas_threads() -> list[int]:
     return [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"]
 
 
-@pytest.mark.slow
 def test_the_worker_plugin_runs_dask_workers_on_one_blas_thread():
     # Their OpenBLAS threads spun on a shared machine: 2.5-3.5x the process pool's CPU per well.
-    # A nanny starts workers with OPENBLAS_NUM_THREADS=1; `dask worker --no-nanny` (the team
-    # topology) does not: here the nanny gives them 2, as the bare worker has on 2 cores.
-    distributed = pytest.importorskip("distributed")
-    import dask
+    # (A nanny starts workers with OPENBLAS_NUM_THREADS=1; `dask worker --no-nanny`, the team
+    # topology, does not.) The plugin's setup, run here as a worker runs it.
+    pytest.importorskip("distributed")
+    import scipy.linalg  # noqa: F401  (the BLAS libraries loaded)
+    from threadpoolctl import threadpool_limits
 
     from app.jobs.executors import _dask_warm_up_plugin
 
-    two = dict.fromkeys(("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"), 2)
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": two}), distributed.LocalCluster(
-        n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
-        dashboard_address=None,
-    ) as cluster, distributed.Client(cluster) as client:  # fmt: skip
-        client.run(lambda: __import__("scipy.linalg"))  # the BLAS libraries loaded
-        [before] = client.run(_blas_threads).values()
-        client.register_plugin(_dask_warm_up_plugin())
-        [after] = client.run(_blas_threads).values()
-    assert set(before) == {2} and set(after) == {1}
+    with threadpool_limits(limits=2, user_api="blas"):  # as a bare worker has on 2 cores
+        assert set(_blas_threads()) == {2}
+        _dask_warm_up_plugin().setup(worker=None)
+        assert set(_blas_threads()) == {1}
