@@ -66,7 +66,7 @@ def _blas_threads() -> list[int]:
     return [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"]
 
 
-def test_the_worker_plugin_runs_dask_workers_on_one_blas_thread():
+def test_the_worker_plugin_runs_dask_workers_on_one_blas_thread(monkeypatch):
     # Their OpenBLAS threads spun on a shared machine: 2.5-3.5x the process pool's CPU per well.
     # (A nanny starts workers with OPENBLAS_NUM_THREADS=1; `dask worker --no-nanny`, the team
     # topology, does not.) The plugin's setup, run here as a worker runs it.
@@ -76,6 +76,7 @@ def test_the_worker_plugin_runs_dask_workers_on_one_blas_thread():
 
     from app.jobs.executors import _dask_warm_up_plugin
 
+    monkeypatch.setattr("os.setpriority", lambda *args: None)  # the suite keeps its priority
     with threadpool_limits(limits=2, user_api="blas"):  # as a bare worker has on 2 cores
         assert set(_blas_threads()) == {2}
         _dask_warm_up_plugin().setup(worker=None)
