@@ -441,6 +441,62 @@ def differing_fields(configs: list[dict]) -> list[tuple[str, list]]:
     return rows
 
 
+@dataclass(frozen=True)
+class DifferingRow:
+    """One configuration input that differs between compared analyses, as the editor shows it."""
+
+    label: str
+    unit: str
+    values: tuple[str, ...]
+
+
+def differing_rows(configs: list[dict], system: str) -> list[DifferingRow]:
+    """:func:`differing_fields` with the editor's labels, in ``system``'s units at 4
+    significant digits (no float noise), choices by their labels."""
+    fields = {f.path: f for s in editor_sections(configs[0] if configs else {}) for f in s.fields}
+    rows = []
+    for key, values in differing_fields(configs):
+        spec = fields.get(key)
+        label, quantity = (spec.label, spec.quantity) if spec else _schema_text(key, configs)
+        factors = spec.factors if spec else (_unit_factors(quantity, key) if quantity else {})
+        unit, factor = factors.get(display.system_of(system)) or ("", 1.0)
+        shown = tuple(_compared_value(v, spec, factor) for v in values)
+        rows.append(DifferingRow(label, unit, shown))
+    return rows
+
+
+def _schema_text(key: str, configs: list[dict]) -> tuple[str, str]:
+    """(title, quantity) of an input the editor does not show (load, slide rails) from the
+    WellConfig schema; the key itself when the schema has no title."""
+    section, _, name = key.partition(".")
+    if not name:
+        return {"name": "Name", "field": "Oil field", "tags": "Tags"}.get(key, key), ""
+    kinds = (c.get(section) for c in configs if isinstance(c.get(section), dict))
+    kind = next((s.get("kind") for s in kinds if s.get("kind")), None)
+    candidates = [d for d in _schema()["$defs"].values() if name in d.get("properties", {})]
+    if kind:  # the load's variant first
+        candidates.sort(key=lambda d: d.get("properties", {}).get("kind", {}).get("const") != kind)
+    if not candidates:
+        return key, ""
+    spec = candidates[0]["properties"][name]
+    inner = next((o for o in spec.get("anyOf", []) if o.get("type") != "null"), spec)
+    # the description names it (without its unit); pydantic's titles are the bare field names
+    words = (inner.get("description") or spec.get("description") or "").split(" [")[0]
+    words = words.removesuffix(", one of")
+    label = f"{section}: {words}" if words else key
+    return label, inner.get("quantity", "")
+
+
+def _compared_value(value, spec: EditorField | None, factor: float) -> str:
+    if value is None:
+        return "—"
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        text = ", ".join(map(str, value)) if isinstance(value, list) else str(value)
+        return spec.choice_label(text) if spec else text
+    shown = value / factor
+    return f"{shown:,.0f}" if abs(shown) >= 1e4 else f"{shown:,.4g}"
+
+
 def compare_labels(columns: list[tuple[Result, object]]) -> list[str]:
     """A distinct legend label per compared (result, snapshot): well, version, time."""
     labels = []

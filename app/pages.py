@@ -285,7 +285,8 @@ def compare_page(
 ) -> HTMLResponse:
     job_ids, problems = _compared_jobs(session, list(jobs), list(wells))
     columns = _compare_columns(session, job_ids, problems)
-    differing = page_views.differing_fields([s.config if s else {} for _, s, _ in columns])
+    configs = [s.config if s else {} for _, s, _ in columns]
+    differing = page_views.differing_rows(configs, units_of(request))
     candidates = session.exec(select(Well).order_by(col(Well.name))).all()
     return _page(
         request,

@@ -273,3 +273,15 @@ def test_wells_csv_export_in_oilfield_units_reads_back_and_has_no_float_noise():
                 assert new[key] == pytest.approx(value, rel=1e-11), key
     si = wells_to_csv(configs)
     assert "0.30479999999999996" not in si and ",0.3048," in si
+
+
+def test_compared_inputs_use_the_editor_labels_and_units_without_float_noise():
+    from app.schemas import example_wells
+
+    first, second = (w.model_dump(mode="json") for w in example_wells()[:2])
+    rows = {r.label: r for r in page_views.differing_rows([first, second], "field")}
+    assert (rows["Motor rating"].unit, rows["Motor rating"].values) == ("hp", ("25", "12.5"))
+    assert rows["Gearbox sheave diameter"].values == ("44", "40")  # [in], not 1.1176 m
+    assert rows["load: peak polished-rod load PPRL"].unit == "lbf"  # not in the editor
+    assert rows["Name"].values == ("Permian 14-2", "Wolfcamp 7-11")
+    assert not any("9999" in v or "0000" in v for r in rows.values() for v in r.values)
