@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import functools
 import json
+import random
+import threading
+import time
 from collections.abc import Callable
 from typing import Annotated, Any, Literal
 
@@ -64,6 +67,7 @@ CSV_MEDIA = "text/csv; charset=utf-8"
 # Writes without If-Match re-read and re-apply when another writer got in first; this many
 # collisions in a row on one well is a 409.
 MAX_WRITE_ATTEMPTS = 20
+WRITE_RETRY_WAIT = 0.002  # [s] the longest random wait before retry n is n times this
 
 IfMatch = Annotated[
     str | None,
@@ -304,6 +308,24 @@ def _precondition(if_match: str | None, settings: Settings) -> _Precondition | N
     return None
 
 
+def _write_lock(well_id: int) -> threading.Lock:
+    """The lock this process's writers of ``well_id`` take in turn: SQLite's writers poll for
+    its lock, so among 10 clients sending 10 PATCHes each one could lose the compare-and-set 20
+    times in a row (409). Writers in other processes still only meet the compare-and-set."""
+    return _WRITE_LOCKS[well_id % len(_WRITE_LOCKS)]
+
+
+_WRITE_LOCKS = tuple(threading.Lock() for _ in range(64))
+
+
+def _wait_before_retry(attempt: int) -> None:
+    """A random wait before retry ``attempt`` (none before the first try), so writers that
+    collided do not collide again in step: 10 clients each sending 10 PATCHes of one well
+    without it had one of them lose 20 times in a row now and then (409)."""
+    if attempt:
+        time.sleep(random.uniform(0.0, WRITE_RETRY_WAIT * attempt))
+
+
 def _write(
     session: Session,
     well_id: int,
@@ -313,7 +335,19 @@ def _write(
 ) -> dict:
     """Compare-and-set ``new_values(well)`` onto the version just read; without If-Match a
     lost race re-reads and re-applies (a merge patch then merges into the newer version)."""
-    for _ in range(MAX_WRITE_ATTEMPTS):
+    with _write_lock(well_id):
+        return _compare_and_set(session, well_id, precondition, new_values, response)
+
+
+def _compare_and_set(
+    session: Session,
+    well_id: int,
+    precondition: _Precondition | None,
+    new_values: Callable[[Well], dict],
+    response: Response,
+) -> dict:
+    for attempt in range(MAX_WRITE_ATTEMPTS):
+        _wait_before_retry(attempt)
         well = get_well(session, well_id)
         if precondition is not None and not precondition.matches(well.version):
             raise precondition.refusal(well)
@@ -407,7 +441,13 @@ def delete_well(
     well_id: WellIdPath, session: SessionDep, settings: SettingsDep, if_match: IfMatch = None
 ) -> Response:
     precondition = _precondition(if_match, settings)
-    for _ in range(MAX_WRITE_ATTEMPTS):
+    with _write_lock(well_id):
+        return _delete(session, well_id, precondition)
+
+
+def _delete(session: Session, well_id: int, precondition: _Precondition | None) -> Response:
+    for attempt in range(MAX_WRITE_ATTEMPTS):
+        _wait_before_retry(attempt)
         well = get_well(session, well_id)
         if precondition is not None and not precondition.matches(well.version):
             raise precondition.refusal(well)
