@@ -109,11 +109,8 @@ class FleetRow:
     @property
     def outdated(self) -> bool:
         """Its latest result was computed by an older model (figures not today's model's)."""
-        return (
-            self.job_id is not None
-            and self.loss_percent is not None
-            and (is_outdated(self.model_version))
-        )
+        has_result = self.job_id is not None and self.loss_percent is not None
+        return has_result and is_outdated(self.model_version)
 
     @property
     def shown_model_version(self) -> str:

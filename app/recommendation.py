@@ -415,6 +415,6 @@ GAUGE_KEYS = (
 
 
 def _pair(values) -> tuple[float, float] | None:
-    low, high = (list(values or []) + [None, None])[:2]
-    low, high = _finite(low), _finite(high)
+    """[low, high] as a tuple of finite values, None when either is missing."""
+    low, high, _ = _triple(values)
     return None if low is None or high is None else (low, high)
