@@ -9,8 +9,7 @@ import logging
 import re
 from urllib.parse import parse_qsl, quote
 
-import h11
-from uvicorn.protocols.http.h11_impl import H11Protocol
+from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
 
 from app.config import Settings
 
@@ -26,14 +25,17 @@ REQUEST_TIMEOUT_RESPONSE = (
 )
 
 
-class ReadDeadlineProtocol(H11Protocol):
-    """uvicorn's h11 protocol with a deadline on reading each request.
+class ReadDeadlineProtocol(HttpToolsProtocol):
+    """uvicorn's httptools protocol with a deadline on reading each request.
 
     uvicorn waits forever for a first request on a new connection and for the rest of a
     partial request (headers or body). Here a connection gets ``read_timeout`` seconds from
     its opening, or from the first byte of a request, to deliver the whole request; otherwise
     it is answered 408 and closed. An idle keep-alive connection stays uvicorn's business
     (``timeout_keep_alive``); a response being streamed is not limited.
+
+    httptools (llhttp, compiled) rather than h11 (pure Python): ~0.1 ms less CPU per request,
+    3,900 against 2,700 ``/healthz`` per second under wrk (docs/performance.md).
     """
 
     # [s]; set by read_deadline_protocol, None: this process's BDS_REQUEST_READ_TIMEOUT (the
@@ -49,21 +51,13 @@ class ReadDeadlineProtocol(H11Protocol):
         self._cancel_read_timer()
         super().connection_lost(exc)
 
-    def data_received(self, data: bytes) -> None:
-        super().data_received(data)
-        self._update_read_timer()
+    def on_message_begin(self) -> None:  # the parser saw a request's first byte
+        super().on_message_begin()
+        self._arm_read_timer()
 
-    def on_response_complete(self) -> None:
-        super().on_response_complete()
-        self._update_read_timer()
-
-    def _update_read_timer(self) -> None:
-        state = self.conn.their_state
-        partial = state is h11.SEND_BODY or (state is h11.IDLE and self.conn.trailing_data[0])
-        if partial:
-            self._arm_read_timer()
-        else:
-            self._cancel_read_timer()
+    def on_message_complete(self) -> None:  # ... and its last one
+        self._cancel_read_timer()
+        super().on_message_complete()
 
     def _arm_read_timer(self) -> None:
         if self._read_timer is None:
@@ -86,7 +80,8 @@ class ReadDeadlineProtocol(H11Protocol):
             # The application waits in receive(): it gets a disconnect and sends nothing.
             cycle.disconnected = True
             cycle.message_event.set()
-        if cycle is None or not cycle.response_started:
+        if cycle is None or cycle.response_complete or not cycle.response_started:
+            # no answer on the way (``cycle``, if any, is a finished earlier request)
             self.transport.write(REQUEST_TIMEOUT_RESPONSE)
         self.transport.close()
 

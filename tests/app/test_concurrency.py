@@ -420,6 +420,9 @@ def test_slow_and_partial_requests_are_cut_off_at_the_read_deadline(server):
         "partial headers": b"GET /api/v1/wells HTTP/1.1\r\nHost: 127.0.0.1\r\n",
         "partial body": b"POST /api/v1/wells HTTP/1.1\r\nHost: 127.0.0.1\r\n"
         b"Content-Type: application/json\r\nContent-Length: 1000\r\n\r\n{",
+        # a kept-alive connection: one answered request, then a partial one
+        "partial after a request": b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n"
+        b"GET /api/v1/wells HTTP/1.1\r\nHost: 127.0.0.1\r\n",
     }
     results = {}
     threads = [
@@ -432,7 +435,11 @@ def test_slow_and_partial_requests_are_cut_off_at_the_read_deadline(server):
         thread.join()
     for name, (held, answer) in results.items():
         assert READ_TIMEOUT - 0.1 < held < READ_TIMEOUT + 5, name
-        assert answer.startswith(b"HTTP/1.1 408"), (name, answer[:80])
+        if name == "partial after a request":
+            first, _, rest = answer.partition(b'{"status":"ok"}')
+            assert first.startswith(b"HTTP/1.1 200") and rest.startswith(b"HTTP/1.1 408"), answer
+        else:
+            assert answer.startswith(b"HTTP/1.1 408"), (name, answer[:80])
     # A complete request on a fresh connection is unaffected.
     assert httpx.get(server.base + "/healthz").status_code == 200
 
