@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import gc
 import importlib.util
 from collections.abc import Mapping
 from contextlib import asynccontextmanager
@@ -28,6 +29,7 @@ from app.jobs.tasks import Task, one_blas_thread
 from app.keys import Keys
 from app.limits import BodySizeLimit
 from app.offload import ProcessOffload
+from app.read_cache import ReadCache
 
 API_PREFIX = "/api/v1"
 STATIC_DIR = Path(__file__).resolve().parents[1] / "static"
@@ -63,6 +65,10 @@ def create_app(
         coordinator = app.state.coordinator
         if coordinator is not None:
             coordinator.start()
+        # The imported model, numba and scipy are ~all of the heap and live as long as the
+        # process: out of the collector's sight, a full collection no longer stalls every open
+        # request (up to 0.1 s measured during a batch).
+        gc.freeze()
         try:
             yield
         finally:
@@ -70,6 +76,7 @@ def create_app(
             app.state.offload.shutdown()
             if coordinator is not None:
                 coordinator.stop()
+            app.state.read_cache.close()
             engine.dispose()
 
     app = FastAPI(
@@ -83,6 +90,7 @@ def create_app(
     )
     app.state.settings = settings
     app.state.engine = engine
+    app.state.read_cache = ReadCache(engine)
     app.state.coordinator = coordinator_process or (
         Coordinator(engine, settings, tasks=tasks) if embed else None
     )

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field, replace
 from datetime import date
-from functools import cache
+from functools import cache, lru_cache
 
 from sqlalchemy import and_, func
 from sqlmodel import Session, col, select
@@ -174,8 +174,14 @@ def fleet_records(session: Session) -> tuple[tuple, ...]:
 def rows_of(records: tuple[tuple, ...]) -> list[FleetRow]:
     """Fleet rows of :func:`fleet_records`."""
     by_well = {record[0]: record for record in records}  # a tie on the newest job: one of them
-    return [_fleet_row(dict(zip(_FLEET_COLUMNS, record, strict=False)), *record[-2:])
-            for record in by_well.values()]  # fmt: skip
+    return [_row_of_record(record) for record in by_well.values()]
+
+
+# Rows kept by their record: when one well of a fleet changes, the next page decodes that well's
+# recommendation only (~50 us a row); sized for fleets of about a thousand wells.
+@lru_cache(maxsize=1024)
+def _row_of_record(record: tuple) -> FleetRow:
+    return _fleet_row(dict(zip(_FLEET_COLUMNS, record, strict=False)), *record[-2:])
 
 
 def fleet_rows(session: Session) -> list[FleetRow]:

@@ -13,10 +13,11 @@ from typing import Annotated
 from fastapi import APIRouter, Query, Request
 from fastapi.responses import HTMLResponse, JSONResponse, Response
 from fastapi.templating import Jinja2Templates
+from markupsafe import Markup
 from sqlmodel import Session, col, select
 
 from app import chart_units, charts, display, page_views, paper_views
-from app.api.deps import SessionDep
+from app.api.deps import ReadCacheDep, SessionDep
 from app.models import Job, Result, Well, WellSnapshot
 from app.recommendation import STATUS_LABELS, recommendation_view
 from app.results import is_outdated, load_payload, model_version_of, recommendation_of
@@ -67,18 +68,32 @@ def _fleet_html(records: tuple[tuple, ...], query: str, deleted: str, units: str
     hundred rows take ~5 ms of Jinja), not once per request. Anything else the page comes to
     show must join the arguments."""
     rows = page_views.sorted_fleet(page_views.rows_of(records))
-    context = {"units": units, "unit_systems": display.SYSTEM_NAMES, "status_labels": STATUS_LABELS}
+    row_html = [_fleet_row_html(row, units) for row in rows]
+    context = {"units": units, "unit_systems": display.SYSTEM_NAMES}
     return TEMPLATES.get_template("fleet.html").render(
-        title="Fleet", rows=rows, query=query, deleted=deleted, **context
+        title="Fleet", rows=rows, row_html=row_html, query=query, deleted=deleted, **context
     )
 
 
+# One table row per (row, unit system): when one well changes, the page renders that row only
+# (a 105-row table takes ~9 ms of Jinja in one piece).
+@functools.lru_cache(maxsize=2048)
+def _fleet_row_html(row: page_views.FleetRow, units: str) -> Markup:
+    context = {"row": row, "units": units, "status_labels": STATUS_LABELS}
+    return Markup(TEMPLATES.get_template("_fleet_row.html").render(context))
+
+
 @router.get("/", response_class=HTMLResponse)
-def fleet_page(
-    request: Request, session: SessionDep, q: str = "", deleted: str = ""
+async def fleet_page(
+    request: Request, session: SessionDep, read_cache: ReadCacheDep, q: str = "", deleted: str = ""
 ) -> HTMLResponse:
-    records = page_views.fleet_records(session)
-    return HTMLResponse(_fleet_html(records, q, deleted[:200], units_of(request)))
+    units, deleted = units_of(request), deleted[:200]
+    html = await read_cache.answer(
+        session,
+        ("fleet", q, deleted, units),
+        lambda s: _fleet_html(page_views.fleet_records(s), q, deleted, units),
+    )
+    return HTMLResponse(html)
 
 
 @router.get("/fleet.csv")

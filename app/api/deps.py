@@ -18,17 +18,25 @@ from app.config import Settings
 from app.db import get_session
 from app.models import IdempotencyRecord
 from app.problems import Problem
+from app.read_cache import ReadCache
 from app.schemas import MAX_ROW_ID
 
 SessionDep = Annotated[Session, Depends(get_session)]
 WellIdPath = Annotated[int, Path(ge=1, le=MAX_ROW_ID, description="Well id")]
 
 
-def get_settings(request: Request) -> Settings:
+async def get_settings(request: Request) -> Settings:  # async: no thread hop to read it
     return request.app.state.settings
 
 
 SettingsDep = Annotated[Settings, Depends(get_settings)]
+
+
+async def get_read_cache(request: Request) -> ReadCache:
+    return request.app.state.read_cache
+
+
+ReadCacheDep = Annotated[ReadCache, Depends(get_read_cache)]
 
 
 def get_page_key(request: Request) -> bytes:

@@ -9,7 +9,14 @@ from fastapi import APIRouter, Request, Response
 from fastapi.responses import PlainTextResponse
 from sqlmodel import Session, col, select
 
-from app.api.deps import IdempotencyKey, SessionDep, SettingsDep, body_hash, idempotent
+from app.api.deps import (
+    IdempotencyKey,
+    ReadCacheDep,
+    SessionDep,
+    SettingsDep,
+    body_hash,
+    idempotent,
+)
 from app.api.raw_json import json_response
 from app.api.routes.analyses import model_errors, validated_options
 from app.api.routes.jobs import get_job
@@ -208,8 +215,13 @@ def batch_view(session: Session, batch: Job) -> dict:
 
 
 @router.get("/{batch_id}", response_model=BatchPublic, summary="Batch status and summary")
-def read_batch(batch_id: str, session: SessionDep) -> Response:
-    return json_response(_batch_json(_batch_records(session, _get_batch(session, batch_id))))
+async def read_batch(batch_id: str, session: SessionDep, read_cache: ReadCacheDep) -> Response:
+    text = await read_cache.answer(
+        session,
+        ("batch", batch_id),
+        lambda s: _batch_json(_batch_records(s, _get_batch(s, batch_id))),
+    )
+    return json_response(text)
 
 
 @router.get(

@@ -25,11 +25,12 @@ from sqlmodel import Session, col, select
 from app import offload
 from app.api.deps import (
     IdempotencyKey,
-    PageKey,
+    ReadCacheDep,
     SessionDep,
     SettingsDep,
     WellIdPath,
     body_hash,
+    get_page_key,
     idempotent,
 )
 from app.api.paging import Order, decode_token, encode_token
@@ -108,9 +109,10 @@ def _filtered(session: Session, query, name: str | None, field: str | None, tag:
 
 
 @router.get("", response_model=WellPage, summary="List wells (paginated)")
-def list_wells(
+async def list_wells(
+    request: Request,
     session: SessionDep,
-    page_key: PageKey,
+    read_cache: ReadCacheDep,
     page_size: Annotated[int, Query(ge=1, le=500)] = 50,
     page_token: Annotated[str | None, Query(description="From next_page_token")] = None,
     sort: SortKey = "id",
@@ -118,9 +120,18 @@ def list_wells(
     field: Annotated[str | None, Query(description="Oil field equals")] = None,
     tag: Annotated[str | None, Query(description="Has this tag")] = None,
 ) -> Response:
-    order = _ORDERS[sort]
     filters = {"name": name, "field": field, "tag": tag}
-    query = _filtered(session, select(*_LISTED), name, field, tag)
+
+    def page(session: Session) -> str:
+        return _well_page(session, get_page_key(request), page_size, page_token, sort, filters)
+
+    key = ("wells", page_size, page_token, sort, name, field, tag)
+    return json_response(await read_cache.answer(session, key, page))
+
+
+def _well_page(session, page_key, page_size, page_token, sort, filters) -> str:
+    order = _ORDERS[sort]
+    query = _filtered(session, select(*_LISTED), **filters)
     if page_token:
         query = query.where(order.after(*decode_token(page_token, order, filters, page_key)))
     rows = session.exec(query.order_by(*order.order_by()).limit(page_size + 1)).all()
@@ -130,7 +141,7 @@ def list_wells(
         last = items[-1]
         value = _SORT_VALUES[sort.lstrip("-")](last)
         token = encode_token(order, filters, order.row_key(value, last.id), page_key)
-    return json_response(_well_page_json(tuple(map(_frozen, items)), token))
+    return _well_page_json(tuple(map(_frozen, items)), token)
 
 
 # The list reads every WellPublic column and the configuration as its stored JSON text.

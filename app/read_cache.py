@@ -1,0 +1,130 @@
+"""Answers of the polled read paths, kept while the store has not changed.
+
+Dashboards and scripts poll the fleet page, the well list and batch status many times a second,
+while the store changes a few times a second (a running batch commits ~16 times a second). Each
+answer here is computed once per store *generation*, a value that changes whenever any connection
+of any process commits, and served from memory until the next commit:
+
+- SQLite file: ``PRAGMA data_version`` on a connection of the cache's own that never writes. It
+  changes whenever another connection commits (https://sqlite.org/pragma.html#pragma_data_version);
+  ~3 us.
+- PostgreSQL: ``pg_current_snapshot()``. Two equal snapshots see the same committed transactions
+  (a writing transaction gets an id, which moves ``xmax``, and leaves the in-progress list when it
+  ends); one round trip, read in a worker thread. Transaction ids are the server's, so a commit
+  to another database of the same server also counts (an answer computed again, never a stale
+  one).
+- Anything else (in-memory SQLite): no generation, nothing is kept.
+
+Why an answer is never stale: the generation is read *before* the answer is computed. A commit in
+between makes the answer newer than its generation, and no later request reads that generation
+again (it sees the commit's).
+"""
+
+from __future__ import annotations
+
+import os
+import sqlite3
+import threading
+from collections import OrderedDict
+from collections.abc import Callable, Hashable
+from typing import TypeVar
+
+import anyio.to_thread
+from sqlalchemy import text
+from sqlalchemy.engine import Engine
+from sqlmodel import Session
+
+T = TypeVar("T")
+_MISSING = object()
+# Distinct answers kept for one generation: the query variants polled at once (filters, units,
+# batches). A 105-well fleet page is ~0.2 MB, so the cache stays under ~15 MB.
+MAX_ENTRIES = 64
+
+
+class ReadCache:
+    """Answers keyed by (request key, store generation) for one engine of one process."""
+
+    def __init__(self, engine: Engine, max_entries: int = MAX_ENTRIES):
+        self.max_entries = max_entries
+        backend = engine.url.get_backend_name()
+        database = engine.url.database
+        self._sqlite_path = (
+            database if backend == "sqlite" and database and database != ":memory:" else None
+        )
+        self._postgresql = backend == "postgresql"
+        self._on_event_loop = backend == "sqlite"  # see answer
+        self._lock = threading.Lock()
+        self._generation: Hashable | None = None
+        self._entries: OrderedDict[Hashable, object] = OrderedDict()
+        self._watcher: sqlite3.Connection | None = None
+        self._watcher_pid = 0
+        self._limiter = None  # misses are computed one at a time (see answer)
+
+    def generation(self, session: Session) -> Hashable | None:
+        """The store's generation now; None when it cannot be told (nothing is then kept)."""
+        if self._sqlite_path is not None:
+            with self._lock:
+                return self._watch().execute("PRAGMA data_version").fetchone()[0]
+        if self._postgresql:
+            return session.connection().execute(text("SELECT pg_current_snapshot()::text")).one()[0]
+        return None
+
+    async def answer(self, session: Session, key: Hashable, compute: Callable[[Session], T]) -> T:
+        """``compute(session)``, or its answer from an earlier request of the same generation.
+
+        SQLite: on the event loop, hit or miss. A miss is a few local reads (1-7 ms for a
+        105-well fleet) and reading them in a worker thread was far slower under load: SQLite
+        releases the GIL for every row, and the thread then waits up to the interpreter's switch
+        interval (5 ms) to get it back from the busy event loop, ~0.2 s for 100 rows.
+        PostgreSQL: in a worker thread (network round trips), one miss at a time; each looks
+        again first, so the requests that arrive together after a commit compute it once.
+        """
+        if self._on_event_loop:
+            return self.answer_now(session, key, compute)
+        if self._limiter is None:
+            self._limiter = anyio.CapacityLimiter(1)
+        return await anyio.to_thread.run_sync(
+            self.answer_now, session, key, compute, limiter=self._limiter
+        )
+
+    def answer_now(self, session: Session, key: Hashable, compute: Callable[[Session], T]) -> T:
+        """:meth:`answer` in the calling thread."""
+        return self._computed(session, self.generation(session), key, compute)
+
+    def close(self) -> None:
+        with self._lock:
+            if self._watcher is not None:
+                self._watcher.close()
+                self._watcher = None
+
+    def _computed(self, session, generation, key, compute):
+        found = self._lookup(generation, key)
+        if found is not _MISSING:
+            return found
+        value = compute(session)
+        if generation is not None:
+            with self._lock:
+                if generation == self._generation:
+                    self._entries[key] = value
+                    while len(self._entries) > self.max_entries:
+                        self._entries.popitem(last=False)
+        return value
+
+    def _lookup(self, generation, key):
+        if generation is None:
+            return _MISSING
+        with self._lock:
+            if generation != self._generation:  # something was committed: all answers go
+                self._generation = generation
+                self._entries.clear()
+            found = self._entries.get(key, _MISSING)
+            if found is not _MISSING:
+                self._entries.move_to_end(key)
+            return found
+
+    def _watch(self) -> sqlite3.Connection:
+        """The cache's own SQLite connection (opened again in a forked child)."""
+        if self._watcher is None or self._watcher_pid != os.getpid():
+            self._watcher = sqlite3.connect(self._sqlite_path, check_same_thread=False)
+            self._watcher_pid = os.getpid()
+        return self._watcher
