@@ -59,12 +59,10 @@ def libpq_url(url: str) -> str:
 async def get_session(request: Request) -> AsyncIterator[Session]:
     """FastAPI dependency: one session per request on the app's engine.
 
-    Async, so opening and closing it cost no hop to the thread pool. The routes themselves are
-    plain ``def`` and run in the pool: SQLite releases the GIL while it reads, so the event
-    loop keeps serving sockets meanwhile, and a writer waiting on the busy timeout blocks no
-    one. Measured on 2 shared cores (docs/performance.md), this beat routes on the event loop
-    (no hop at all) by 1.5-3x in requests per second and p99 at 20 connections, at the same
-    CPU time per request.
+    Async, so opening and closing it cost no hop to the thread pool. The polled read routes
+    (well list, fleet page, batch status) are async and answer through ``app.read_cache`` on
+    the event loop; the others are plain ``def`` and run in the pool, where a writer waiting on
+    SQLite's busy timeout blocks no one (docs/performance.md has both measured).
     """
     with Session(request.app.state.engine) as session:
         yield session

@@ -37,7 +37,8 @@ from sqlmodel import Session
 T = TypeVar("T")
 _MISSING = object()
 # Distinct answers kept for one generation: the query variants polled at once (filters, units,
-# batches). A 105-well fleet page is ~0.2 MB, so the cache stays under ~15 MB.
+# batches). A 105-well fleet page or a 50-well page of the list is 0.1-0.15 MB, a 500-well page
+# ~1 MB: a few MB in use, ~60 MB at worst.
 MAX_ENTRIES = 64
 
 
