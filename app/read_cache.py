@@ -40,6 +40,9 @@ _MISSING = object()
 # batches). A 105-well fleet page or a 50-well page of the list is 0.1-0.15 MB, a 500-well page
 # ~1 MB: a few MB in use, ~60 MB at worst.
 MAX_ENTRIES = 64
+# [s] the generation is read on the event loop: never wait long for a lock to read it (it took
+# at most 0.6 ms in 7,000 reads during a batch)
+WATCH_TIMEOUT = 0.05
 
 
 class ReadCache:
@@ -65,7 +68,10 @@ class ReadCache:
         """The store's generation now; None when it cannot be told (nothing is then kept)."""
         if self._sqlite_path is not None:
             with self._lock:
-                return self._watch().execute("PRAGMA data_version").fetchone()[0]
+                try:
+                    return self._watch().execute("PRAGMA data_version").fetchone()[0]
+                except sqlite3.OperationalError:  # busy past WATCH_TIMEOUT: answer uncached
+                    return None
         if self._postgresql:
             return session.connection().execute(text("SELECT pg_current_snapshot()::text")).one()[0]
         return None
@@ -126,6 +132,8 @@ class ReadCache:
     def _watch(self) -> sqlite3.Connection:
         """The cache's own SQLite connection (opened again in a forked child)."""
         if self._watcher is None or self._watcher_pid != os.getpid():
-            self._watcher = sqlite3.connect(self._sqlite_path, check_same_thread=False)
+            self._watcher = sqlite3.connect(
+                self._sqlite_path, timeout=WATCH_TIMEOUT, check_same_thread=False
+            )
             self._watcher_pid = os.getpid()
         return self._watcher
