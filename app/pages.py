@@ -85,14 +85,13 @@ def _fleet_row_html(row: page_views.FleetRow, units: str) -> Markup:
 
 @router.get("/", response_class=HTMLResponse)
 async def fleet_page(
-    request: Request, session: SessionDep, read_cache: ReadCacheDep, q: str = "", deleted: str = ""
+    request: Request, read_cache: ReadCacheDep, q: str = "", deleted: str = ""
 ) -> HTMLResponse:
     units, deleted = units_of(request), deleted[:200]
     html = await read_cache.answer(
-        session,
         ("fleet", q, deleted, units),
-        lambda s: _fleet_html(page_views.fleet_records(s), q, deleted, units),
-    )
+        lambda s: _fleet_html(page_views.fleet_records(s), q, deleted, units).encode(),
+    )  # kept encoded: encoding a 100-well page on every request cost 14 % of the process
     return HTMLResponse(html)
 
 

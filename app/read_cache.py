@@ -27,6 +27,7 @@ import sqlite3
 import threading
 from collections import OrderedDict
 from collections.abc import Callable, Hashable
+from contextlib import ExitStack
 from typing import TypeVar
 
 import anyio.to_thread
@@ -49,6 +50,7 @@ class ReadCache:
     """Answers keyed by (request key, store generation) for one engine of one process."""
 
     def __init__(self, engine: Engine, max_entries: int = MAX_ENTRIES):
+        self.engine = engine
         self.max_entries = max_entries
         backend = engine.url.get_backend_name()
         database = engine.url.database
@@ -64,8 +66,9 @@ class ReadCache:
         self._watcher_pid = 0
         self._limiter = None  # misses are computed one at a time (see answer)
 
-    def generation(self, session: Session) -> Hashable | None:
-        """The store's generation now; None when it cannot be told (nothing is then kept)."""
+    def generation(self, session: Session | None) -> Hashable | None:
+        """The store's generation now; None when it cannot be told (nothing is then kept).
+        ``session`` is needed on PostgreSQL only."""
         if self._sqlite_path is not None:
             with self._lock:
                 try:
@@ -76,8 +79,9 @@ class ReadCache:
             return session.connection().execute(text("SELECT pg_current_snapshot()::text")).one()[0]
         return None
 
-    async def answer(self, session: Session, key: Hashable, compute: Callable[[Session], T]) -> T:
-        """``compute(session)``, or its answer from an earlier request of the same generation.
+    async def answer(self, key: Hashable, compute: Callable[[Session], T]) -> T:
+        """``compute(session)`` on a session of the cache's engine, or its answer from an earlier
+        request of the same generation (a hit on SQLite opens no session at all).
 
         SQLite: on the event loop, hit or miss. A miss is a few local reads (1-7 ms for a
         105-well fleet) and reading them in a worker thread was far slower under load: SQLite
@@ -87,28 +91,21 @@ class ReadCache:
         again first, so the requests that arrive together after a commit compute it once.
         """
         if self._on_event_loop:
-            return self.answer_now(session, key, compute)
+            return self.answer_now(key, compute)
         if self._limiter is None:
             self._limiter = anyio.CapacityLimiter(1)
-        return await anyio.to_thread.run_sync(
-            self.answer_now, session, key, compute, limiter=self._limiter
-        )
+        return await anyio.to_thread.run_sync(self.answer_now, key, compute, limiter=self._limiter)
 
-    def answer_now(self, session: Session, key: Hashable, compute: Callable[[Session], T]) -> T:
+    def answer_now(self, key: Hashable, compute: Callable[[Session], T]) -> T:
         """:meth:`answer` in the calling thread."""
-        return self._computed(session, self.generation(session), key, compute)
-
-    def close(self) -> None:
-        with self._lock:
-            if self._watcher is not None:
-                self._watcher.close()
-                self._watcher = None
-
-    def _computed(self, session, generation, key, compute):
-        found = self._lookup(generation, key)
-        if found is not _MISSING:
-            return found
-        value = compute(session)
+        with ExitStack() as stack:
+            # SQLite tells the generation without a session: a hit opens none
+            session = None if self._sqlite_path else stack.enter_context(Session(self.engine))
+            generation = self.generation(session)
+            found = self._lookup(generation, key)
+            if found is not _MISSING:
+                return found
+            value = compute(session or stack.enter_context(Session(self.engine)))
         if generation is not None:
             with self._lock:
                 if generation == self._generation:
@@ -116,6 +113,12 @@ class ReadCache:
                     while len(self._entries) > self.max_entries:
                         self._entries.popitem(last=False)
         return value
+
+    def close(self) -> None:
+        with self._lock:
+            if self._watcher is not None:
+                self._watcher.close()
+                self._watcher = None
 
     def _lookup(self, generation, key):
         if generation is None:

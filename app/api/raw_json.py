@@ -21,6 +21,7 @@ def with_member(head: str, key: str, raw: str) -> str:
     return f"{{{member}}}" if head == "{}" else f"{head[:-1]},{member}}}"
 
 
-def json_response(text: str, status_code: int = 200) -> Response:
-    """A response of JSON text serialised beforehand (FastAPI then validates nothing again)."""
+def json_response(text: str | bytes, status_code: int = 200) -> Response:
+    """A response of JSON text (or its UTF-8 bytes) serialised beforehand (FastAPI then
+    validates nothing again)."""
     return Response(text, status_code=status_code, media_type=MEDIA_TYPE)

@@ -40,8 +40,8 @@ class Counted:
 def _answer(cache: ReadCache, engine, compute, key="k"):
     """``cache.answer`` as a route awaits it, on an event loop of its own (in a thread: other
     tests of the session may leave one running in this one)."""
-    with Session(engine) as session, ThreadPoolExecutor(1) as thread:
-        return thread.submit(asyncio.run, cache.answer(session, key, compute)).result()
+    with ThreadPoolExecutor(1) as thread:
+        return thread.submit(asyncio.run, cache.answer(key, compute)).result()
 
 
 def test_an_answer_is_kept_until_another_process_commits(api_only, settings, engine):
@@ -114,9 +114,9 @@ def test_an_in_memory_store_keeps_nothing():
         connection.execute(text("CREATE TABLE wells (id INTEGER PRIMARY KEY, name TEXT)"))
         connection.execute(text("INSERT INTO wells VALUES (1, 'Memory')"))
     cache, compute = ReadCache(engine), Counted()
-    with Session(engine) as session:  # in this thread: each thread has its own memory database
-        assert cache.generation(session) is None
-        assert [cache.answer_now(session, "k", compute) for _ in range(2)] == ["Memory"] * 2
+    assert cache.generation(None) is None
+    # in this thread: each thread has its own memory database
+    assert [cache.answer_now("k", compute) for _ in range(2)] == ["Memory"] * 2
     assert compute.calls == 2
 
 

@@ -215,13 +215,12 @@ def batch_view(session: Session, batch: Job) -> dict:
 
 
 @router.get("/{batch_id}", response_model=BatchPublic, summary="Batch status and summary")
-async def read_batch(batch_id: str, session: SessionDep, read_cache: ReadCacheDep) -> Response:
-    text = await read_cache.answer(
-        session,
+async def read_batch(batch_id: str, read_cache: ReadCacheDep) -> Response:
+    body = await read_cache.answer(
         ("batch", batch_id),
-        lambda s: _batch_json(_batch_records(s, _get_batch(s, batch_id))),
+        lambda s: _batch_json(_batch_records(s, _get_batch(s, batch_id))).encode(),
     )
-    return json_response(text)
+    return json_response(body)
 
 
 @router.get(

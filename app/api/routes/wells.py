@@ -111,7 +111,6 @@ def _filtered(session: Session, query, name: str | None, field: str | None, tag:
 @router.get("", response_model=WellPage, summary="List wells (paginated)")
 async def list_wells(
     request: Request,
-    session: SessionDep,
     read_cache: ReadCacheDep,
     page_size: Annotated[int, Query(ge=1, le=500)] = 50,
     page_token: Annotated[str | None, Query(description="From next_page_token")] = None,
@@ -122,11 +121,12 @@ async def list_wells(
 ) -> Response:
     filters = {"name": name, "field": field, "tag": tag}
 
-    def page(session: Session) -> str:
-        return _well_page(session, get_page_key(request), page_size, page_token, sort, filters)
+    def page(session: Session) -> bytes:
+        key = get_page_key(request)
+        return _well_page(session, key, page_size, page_token, sort, filters).encode()
 
     key = ("wells", page_size, page_token, sort, name, field, tag)
-    return json_response(await read_cache.answer(session, key, page))
+    return json_response(await read_cache.answer(key, page))
 
 
 def _well_page(session, page_key, page_size, page_token, sort, filters) -> str:
