@@ -121,7 +121,7 @@ def test_an_in_memory_store_keeps_nothing():
 
 
 def test_the_api_answers_change_with_the_store(api_only):
-    """The cached routes (well list, fleet page, batch status) after writes."""
+    """The cached routes (well list, fleet page, batch and job status) after writes."""
     first = api_only.post("/api/v1/wells", json=well_body("Alpha")).json()["id"]
     assert [w["name"] for w in api_only.get("/api/v1/wells").json()["items"]] == ["Alpha"]
     assert "Alpha" in api_only.get("/").text
@@ -134,6 +134,9 @@ def test_the_api_answers_change_with_the_store(api_only):
     api_only.cookies.clear()
     batch = api_only.post("/api/v1/batches", json={"well_ids": [first], "analyses": ["simulate"]})
     url = batch.headers["location"]
-    assert api_only.get(url).json()["status"] == "queued"
+    queued = api_only.get(url).json()
+    child = f"/api/v1/jobs/{queued['rows'][0]['job_id']}"
+    assert (queued["status"], api_only.get(child).json()["status"]) == ("queued", "queued")
     assert api_only.delete(url).status_code == 202
     assert api_only.get(url).json()["status"] == "cancelled"
+    assert api_only.get(child).json()["status"] == "cancelled"

@@ -11,7 +11,7 @@ from sqlalchemy.engine import Engine
 from sqlmodel import Session, col, select
 from starlette.background import BackgroundTask
 
-from app.api.deps import PageKey, SessionDep
+from app.api.deps import PageKey, ReadCacheDep, SessionDep
 from app.api.paging import Order, decode_token, encode_token
 from app.api.progress_streams import ProgressHub
 from app.api.raw_json import json_response, with_member
@@ -77,8 +77,12 @@ def _parse_time(text: str):
 
 
 @router.get("/{job_id}", response_model=JobPublic, summary="Job status")
-def read_job(job_id: str, session: SessionDep) -> dict:
-    return job_public(get_job(session, job_id))
+async def read_job(job_id: str, read_cache: ReadCacheDep) -> Response:
+    def status(session: Session) -> bytes:
+        job = get_job(session, job_id)
+        return JobPublic.model_validate(job, from_attributes=True).model_dump_json().encode()
+
+    return json_response(await read_cache.answer(("job", job_id), status))
 
 
 @router.delete("/{job_id}", status_code=202, response_model=JobPublic, summary="Cancel a job")
