@@ -66,8 +66,8 @@ def create_app(
         if coordinator is not None:
             coordinator.start()
         # The imported model, numba and scipy are ~all of the heap and live as long as the
-        # process: out of the collector's sight, a full collection no longer stalls every open
-        # request (up to 0.1 s measured during a batch).
+        # process: full collections (17-108 ms seen in the web process during a batch, every
+        # open request waiting) no longer walk them.
         gc.freeze()
         try:
             yield

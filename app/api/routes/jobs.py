@@ -28,8 +28,12 @@ router = APIRouter(prefix="/jobs", tags=["jobs"])
 _NEWEST_FIRST = Order("created", col(Job.created_at), col(Job.id), descending=True)
 
 
+def _job_model(job: Job) -> JobPublic:
+    return JobPublic.model_validate(job, from_attributes=True)
+
+
 def job_public(job: Job) -> dict:
-    return JobPublic.model_validate(job, from_attributes=True).model_dump(mode="json")
+    return _job_model(job).model_dump(mode="json")
 
 
 def get_job(session: Session, job_id: str) -> Job:
@@ -79,8 +83,7 @@ def _parse_time(text: str):
 @router.get("/{job_id}", response_model=JobPublic, summary="Job status")
 async def read_job(job_id: str, read_cache: ReadCacheDep) -> Response:
     def status(session: Session) -> bytes:
-        job = get_job(session, job_id)
-        return JobPublic.model_validate(job, from_attributes=True).model_dump_json().encode()
+        return _job_model(get_job(session, job_id)).model_dump_json().encode()
 
     return json_response(await read_cache.answer(("job", job_id), status))
 
