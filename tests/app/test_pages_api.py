@@ -117,6 +117,21 @@ def test_compare_reads_repeated_and_comma_separated_wells(client):
     assert all(f'name="wells" value="{i}" checked' in page for i in ids)
 
 
+def test_compare_shows_a_tightening_that_costs_energy_as_an_extra_not_a_negative_saving(
+    client, settings
+):
+    well, job = _report(client, "tightened")
+    payload = client.get(f"/api/v1/jobs/{job['id']}/result").json()["payload"]
+    payload["result"].update(yearly_energy_saving=-200.0, yearly_money_saving=-14.0)
+    costly = contract_payload(payload)
+    stored = client.get(f"/api/v1/wells/{well['id']}").json()
+    store_report(settings.resolved_database_url, stored, costly, kind="recommend")
+    page = client.get(f"/compare?wells={well['id']}").text
+    assert "extra 14 USD/yr" in page and "extra cost of a safe tension" in page
+    assert "extra 200" in page and "extra energy of a safe tension" in page
+    assert "-14" not in page and "−14" not in page
+
+
 def test_work_order_of_a_well_without_a_report_says_so(api_only):
     well = api_only.post("/api/v1/wells", json=well_body("no report")).json()
     response = api_only.get(f"/wells/{well['id']}/work-order")
